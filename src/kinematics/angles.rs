@@ -1,0 +1,89 @@
+//! Angle helpers that keep a joint path continuous: wrapping, unwrapping against a previous
+//! configuration, and picking the closed-form branch nearest a configuration.
+
+use std::f64::consts::{PI, TAU};
+
+/// `angle` wrapped into (−π, π].
+#[inline]
+pub fn wrap_to_pi(angle: f64) -> f64 {
+    let mut a = angle.rem_euclid(TAU);
+    if a > PI {
+        a -= TAU;
+    }
+    a
+}
+
+/// `angle` plus the multiple of 2π that brings it nearest `reference`.
+#[inline]
+pub fn unwrap_towards(angle: f64, reference: f64) -> f64 {
+    angle + TAU * ((reference - angle) / TAU).round()
+}
+
+/// Every joint of `q` unwrapped towards the same joint of `reference`.
+pub fn unwrap_configuration(q: &mut [f64], reference: &[f64]) {
+    for (a, r) in q.iter_mut().zip(reference) {
+        *a = unwrap_towards(*a, *r);
+    }
+}
+
+/// The largest per-joint difference between `a` and `b` once each difference is wrapped:
+/// the joint-space distance that ignores whole turns.
+pub fn wrapped_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| wrap_to_pi(x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Index of the configuration in `candidates` nearest `reference` by [`wrapped_distance`];
+/// `None` for an empty slice.
+pub fn nearest<'a, I>(candidates: I, reference: &[f64]) -> Option<usize>
+where
+    I: IntoIterator<Item = &'a [f64]>,
+{
+    candidates
+        .into_iter()
+        .enumerate()
+        .map(|(i, q)| (i, wrapped_distance(q, reference)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn wrap_edges() {
+        assert_eq!(wrap_to_pi(PI), PI);
+        assert!((wrap_to_pi(-PI) - PI).abs() < 1e-15);
+        assert!((wrap_to_pi(3.0 * PI + 0.1) - (-PI + 0.1)).abs() < 1e-12);
+        assert_eq!(wrap_to_pi(0.25), 0.25);
+    }
+
+    #[test]
+    fn nearest_picks_the_closest_modulo_turns() {
+        let a = [0.0, 0.0];
+        let b = [TAU + 0.1, -0.1];
+        let c = [1.0, 1.0];
+        let cands: Vec<&[f64]> = vec![&c, &b, &a];
+        assert_eq!(nearest(cands, &[0.05, 0.0]), Some(2));
+    }
+
+    proptest! {
+        #[test]
+        fn unwrap_lands_within_pi_of_reference(a in -50.0f64..50.0, r in -50.0f64..50.0) {
+            let u = unwrap_towards(a, r);
+            prop_assert!((u - r).abs() <= PI + 1e-12);
+            prop_assert!(wrap_to_pi(u - a).abs() < 1e-9);
+        }
+
+        #[test]
+        fn wrap_is_in_range_and_equivalent(a in -1e4f64..1e4) {
+            let w = wrap_to_pi(a);
+            prop_assert!(w > -PI && w <= PI);
+            prop_assert!(((a - w) / TAU - ((a - w) / TAU).round()).abs() < 1e-9);
+        }
+    }
+}

@@ -1,0 +1,214 @@
+//! The geometric Jacobian in the base (world) frame (seed §4) and the 5-row task Jacobian of
+//! the cutting task (seed §5.2).
+//!
+//! For a revolute joint i with axis z_{i−1} through o_{i−1}, column i is
+//! `[z_{i−1} × (p_e − o_{i−1}); z_{i−1}]`, rows vx vy vz ωx ωy ωz.
+
+use nalgebra::{Matrix5xX, Matrix6xX, Vector3};
+
+use super::dh::Robot;
+use super::pose::Pose;
+
+/// The joint axes, their origins and the tool point for one configuration: everything the
+/// Jacobian and its derivatives are made of.
+#[derive(Clone, Debug)]
+pub struct JacobianTerms {
+    /// z_{i−1}, the axis of joint i, in the world.
+    pub axes: Vec<Vector3<f64>>,
+    /// o_{i−1}, a point on the axis of joint i, in the world.
+    pub origins: Vec<Vector3<f64>>,
+    /// The tool pose.
+    pub tool: Pose,
+}
+
+impl Robot {
+    /// Tool pose and geometric Jacobian (6 × dof) in one pass over the chain.
+    pub fn pose_and_jacobian(&self, q: &[f64]) -> (Pose, Matrix6xX<f64>) {
+        assert_eq!(
+            q.len(),
+            self.dof(),
+            "joint vector length must equal the number of joints"
+        );
+        let n = self.dof();
+        let mut j = Matrix6xX::zeros(n);
+        let mut t = *self.base();
+        // First pass: store each joint's origin in the linear rows and its axis in the angular
+        // rows; the linear part needs p_e, known only at the end of the chain.
+        for (i, (link, &qi)) in self.links().iter().zip(q).enumerate() {
+            j.fixed_view_mut::<3, 1>(0, i).copy_from(&t.translation);
+            j.fixed_view_mut::<3, 1>(3, i)
+                .copy_from(&t.rotation.column(2));
+            t = link.apply(&t, qi);
+        }
+        let tool = t.compose(self.tool());
+        let pe = tool.translation;
+        for i in 0..n {
+            let o: Vector3<f64> = j.fixed_view::<3, 1>(0, i).into_owned();
+            let z: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
+            j.fixed_view_mut::<3, 1>(0, i)
+                .copy_from(&z.cross(&(pe - o)));
+        }
+        (tool, j)
+    }
+
+    /// The geometric Jacobian (6 × dof) in the world frame.
+    pub fn jacobian(&self, q: &[f64]) -> Matrix6xX<f64> {
+        self.pose_and_jacobian(q).1
+    }
+
+    /// Axes, origins and tool pose (for the Jacobian's derivatives).
+    pub fn jacobian_terms(&self, q: &[f64]) -> JacobianTerms {
+        assert_eq!(
+            q.len(),
+            self.dof(),
+            "joint vector length must equal the number of joints"
+        );
+        let mut axes = Vec::with_capacity(self.dof());
+        let mut origins = Vec::with_capacity(self.dof());
+        let mut t = *self.base();
+        for (link, &qi) in self.links().iter().zip(q) {
+            axes.push(t.rotation.column(2).into_owned());
+            origins.push(t.translation);
+            t = link.apply(&t, qi);
+        }
+        JacobianTerms {
+            axes,
+            origins,
+            tool: t.compose(self.tool()),
+        }
+    }
+}
+
+impl JacobianTerms {
+    /// The geometric Jacobian (6 × dof) built from the terms.
+    pub fn jacobian(&self) -> Matrix6xX<f64> {
+        let pe = self.tool.translation;
+        let mut j = Matrix6xX::zeros(self.axes.len());
+        for (i, (z, o)) in self.axes.iter().zip(&self.origins).enumerate() {
+            j.fixed_view_mut::<3, 1>(0, i)
+                .copy_from(&z.cross(&(pe - o)));
+            j.fixed_view_mut::<3, 1>(3, i).copy_from(z);
+        }
+        j
+    }
+
+    /// ∂J_c/∂q_k, the derivative of Jacobian column `c` with respect to joint `k`, as
+    /// (linear, angular). Joint k rotates everything after it about its axis a_k, so
+    /// ∂a_c = a_k × a_c for k < c (0 otherwise) and ∂(p_e − o_c) = a_k × (p_e − o_c) for k < c,
+    /// a_k × (p_e − o_k) for k ≥ c (only the tool point moves).
+    #[inline]
+    pub fn column_derivative(&self, c: usize, k: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let pe = self.tool.translation;
+        let (ac, oc, ak) = (self.axes[c], self.origins[c], self.axes[k]);
+        if k < c {
+            let d_axis = ak.cross(&ac);
+            let r = pe - oc;
+            (d_axis.cross(&r) + ac.cross(&ak.cross(&r)), d_axis)
+        } else {
+            (
+                ac.cross(&ak.cross(&(pe - self.origins[k]))),
+                Vector3::zeros(),
+            )
+        }
+    }
+}
+
+/// The cutting task's frame: the beam direction b (a unit vector in the world) and an
+/// orthonormal pair u1, u2 spanning the plane orthogonal to it. The task constrains the tool
+/// point (3) and the beam direction (2): angular velocity components along u1 and u2. Rotation
+/// about b is free — the seed's task redundancy (§5.2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeamTask {
+    /// Desired beam direction, unit, world frame.
+    pub beam: Vector3<f64>,
+    /// First constrained rotation axis, ⟂ beam.
+    pub u1: Vector3<f64>,
+    /// Second constrained rotation axis, ⟂ beam and u1.
+    pub u2: Vector3<f64>,
+}
+
+impl BeamTask {
+    /// The task frame of a beam direction (normalised here; must be non-zero and finite).
+    /// u1, u2 come from Gram–Schmidt on the world axes, so a vertical beam gives u1 = x,
+    /// u2 = y exactly and the task Jacobian is the seed's "J without row ωz".
+    pub fn new(beam: Vector3<f64>) -> Self {
+        let b = beam.normalize();
+        // Start from the world axis least aligned with b: for a vertical beam that is x.
+        let candidates = [Vector3::x(), Vector3::y(), Vector3::z()];
+        let mut order = [0usize, 1, 2];
+        order.sort_by(|&i, &j| b[i].abs().total_cmp(&b[j].abs()));
+        let first = order[0].min(order[1]);
+        let second = order[0].max(order[1]);
+        let e1 = candidates[first];
+        let e2 = candidates[second];
+        let exact_axis = b.iter().filter(|v| **v == 0.0).count() == 2;
+        let u1 = if exact_axis {
+            e1
+        } else {
+            (e1 - b * b.dot(&e1)).normalize()
+        };
+        let u2 = if exact_axis {
+            e2
+        } else {
+            (e2 - b * b.dot(&e2) - u1 * u1.dot(&e2)).normalize()
+        };
+        Self { beam: b, u1, u2 }
+    }
+
+    /// The straight-down beam of the seed's task, −z.
+    pub fn vertical() -> Self {
+        Self::new(-Vector3::z())
+    }
+
+    /// The 5 × n task Jacobian `[J_v; u1ᵀ J_ω; u2ᵀ J_ω]`.
+    pub fn task_jacobian(&self, j: &Matrix6xX<f64>) -> Matrix5xX<f64> {
+        let n = j.ncols();
+        let mut t = Matrix5xX::zeros(n);
+        for c in 0..n {
+            let w = Vector3::new(j[(3, c)], j[(4, c)], j[(5, c)]);
+            t[(0, c)] = j[(0, c)];
+            t[(1, c)] = j[(1, c)];
+            t[(2, c)] = j[(2, c)];
+            t[(3, c)] = self.u1.dot(&w);
+            t[(4, c)] = self.u2.dot(&w);
+        }
+        t
+    }
+
+    /// Projects a 6-vector twist-like error [linear; angular] onto the task's 5 rows.
+    pub fn project(&self, linear: &Vector3<f64>, angular: &Vector3<f64>) -> nalgebra::Vector5<f64> {
+        nalgebra::Vector5::new(
+            linear.x,
+            linear.y,
+            linear.z,
+            self.u1.dot(angular),
+            self.u2.dot(angular),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn beam_task_frame_is_orthonormal() {
+        for b in [
+            Vector3::new(0.0, 0.0, -1.0),
+            Vector3::new(1.0, 2.0, 3.0),
+            Vector3::new(-1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.9, 0.01),
+        ] {
+            let t = BeamTask::new(b);
+            assert_relative_eq!(t.beam.norm(), 1.0, epsilon = 1e-15);
+            assert_relative_eq!(t.u1.norm(), 1.0, epsilon = 1e-15);
+            assert_relative_eq!(t.u2.norm(), 1.0, epsilon = 1e-15);
+            assert!(t.u1.dot(&t.beam).abs() < 1e-15);
+            assert!(t.u2.dot(&t.beam).abs() < 1e-15);
+            assert!(t.u1.dot(&t.u2).abs() < 1e-15);
+        }
+        let v = BeamTask::vertical();
+        assert_eq!((v.u1, v.u2), (Vector3::x(), Vector3::y()));
+    }
+}

@@ -1,0 +1,89 @@
+//! Manipulability `w(q) = sqrt(det(J Jᵀ))` (Yoshikawa; seed §5.3) of the full and of the task
+//! Jacobian, and the analytic gradient of the task manipulability.
+//!
+//! Gradient: with A = J Jᵀ, ∂w/∂q_k = (w/2)·tr(A⁻¹ ∂A/∂q_k) = w·tr(J⁺ ∂J/∂q_k), J⁺ = Jᵀ A⁻¹,
+//! and ∂J/∂q_k from [`JacobianTerms::column_derivative`] — no finite differences.
+
+use nalgebra::{DVector, Matrix5, Matrix6, Matrix6xX};
+
+use super::dh::Robot;
+use super::jacobian::{BeamTask, JacobianTerms};
+
+/// Manipulability of the full 6-row Jacobian: |det J| for six joints, sqrt(det(J Jᵀ)) otherwise.
+pub fn full_manipulability(j: &Matrix6xX<f64>) -> f64 {
+    if j.ncols() == 6 {
+        let m = Matrix6::from_fn(|r, c| j[(r, c)]);
+        m.determinant().abs()
+    } else {
+        let a: Matrix6<f64> = j * j.transpose();
+        a.determinant().max(0.0).sqrt()
+    }
+}
+
+/// Manipulability of a 5-row task Jacobian, sqrt(det(J Jᵀ)).
+pub fn task_manipulability(jt: &nalgebra::Matrix5xX<f64>) -> f64 {
+    let a: Matrix5<f64> = jt * jt.transpose();
+    // A is symmetric positive semi-definite: a failed Cholesky means det ≈ 0.
+    match a.cholesky() {
+        Some(ch) => {
+            let l = ch.l_dirty();
+            (0..5).map(|i| l[(i, i)]).product::<f64>().abs()
+        }
+        None => 0.0,
+    }
+}
+
+impl Robot {
+    /// Task manipulability at `q` and its analytic gradient (dof entries). At an exact
+    /// singularity (w = 0) the gradient of sqrt(det) is undefined; it is returned as zero.
+    pub fn task_manipulability_gradient(&self, q: &[f64], task: &BeamTask) -> (f64, DVector<f64>) {
+        let terms = self.jacobian_terms(q);
+        task_manipulability_gradient_from(&terms, &task.task_jacobian(&terms.jacobian()), task)
+    }
+
+    /// Task manipulability by central differences of step `h` rad — the reference the analytic
+    /// gradient is tested against, and the `numeric` option of the null-space solver.
+    pub fn task_manipulability_gradient_numeric(
+        &self,
+        q: &[f64],
+        task: &BeamTask,
+        h: f64,
+    ) -> DVector<f64> {
+        let mut qq = q.to_vec();
+        DVector::from_fn(q.len(), |k, _| {
+            qq[k] = q[k] + h;
+            let plus = task_manipulability(&task.task_jacobian(&self.jacobian(&qq)));
+            qq[k] = q[k] - h;
+            let minus = task_manipulability(&task.task_jacobian(&self.jacobian(&qq)));
+            qq[k] = q[k];
+            (plus - minus) / (2.0 * h)
+        })
+    }
+}
+
+/// The gradient from already computed terms and task Jacobian (the solvers have both).
+pub fn task_manipulability_gradient_from(
+    terms: &JacobianTerms,
+    jt: &nalgebra::Matrix5xX<f64>,
+    task: &BeamTask,
+) -> (f64, DVector<f64>) {
+    let n = jt.ncols();
+    let a: Matrix5<f64> = jt * jt.transpose();
+    let Some(ch) = a.cholesky() else {
+        return (0.0, DVector::zeros(n));
+    };
+    let l = ch.l_dirty();
+    let w = (0..5).map(|i| l[(i, i)]).product::<f64>().abs();
+    // G = A⁻¹ J (5 × n), so tr(J⁺ ∂J_k) = Σ_c G[:, c] · ∂J_k[:, c].
+    let g = ch.solve(jt);
+    let grad = DVector::from_fn(n, |k, _| {
+        let mut tr = 0.0;
+        for c in 0..n {
+            let (dv, dw) = terms.column_derivative(c, k);
+            tr += g[(0, c)] * dv.x + g[(1, c)] * dv.y + g[(2, c)] * dv.z;
+            tr += g[(3, c)] * task.u1.dot(&dw) + g[(4, c)] * task.u2.dot(&dw);
+        }
+        w * tr
+    });
+    (w, grad)
+}

@@ -1,0 +1,29 @@
+//! The kinematics of a serial arm of revolute joints, as plain synchronous code on nalgebra.
+//!
+//! - [`dh`]: the model, standard Denavit–Hartenberg (seed §2), base and tool, joint limits;
+//! - [`forward`]: the tool pose and every frame;
+//! - [`jacobian`]: the geometric Jacobian in the world frame and the 5-row task Jacobian of a
+//!   beam direction (seed §5.2, generalised: the two angular rows orthogonal to the beam);
+//! - [`manipulability`]: sqrt(det(J Jᵀ)) and its analytic gradient (seed §5.3);
+//! - [`singularity`]: elbow, shoulder and wrist measures (seed §4);
+//! - [`inverse`]: the closed-form inverse, all 8 branches (seed §5.1);
+//! - [`angles`]: wrapping and unwrapping joint angles;
+//! - [`pose`]: rigid transforms.
+
+pub mod angles;
+pub mod dh;
+pub mod forward;
+pub mod inverse;
+pub mod jacobian;
+pub mod manipulability;
+pub mod pose;
+pub mod singularity;
+
+pub use dh::{DhLink, JointLimit, ModelError, Robot};
+pub use inverse::{
+    ArmGeometry, Configuration, Elbow, IkSolution, Shoulder, Unreachable, UnsupportedGeometry,
+    Wrist,
+};
+pub use jacobian::BeamTask;
+pub use pose::Pose;
+pub use singularity::{SingularityMeasures, SingularityThresholds};
