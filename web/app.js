@@ -75,6 +75,7 @@
     playClock: 0,          // simulated time (s) during playback
     busy: null,            // "solve" | "stream" | null
     ws: null,
+    wsSession: null,       // {phase} of the stream that owns the page; older sockets are ignored
     abort: null,
     camera: null,
   };
@@ -597,8 +598,8 @@
    * 5. Talking to the server
    * ==================================================================================== */
 
-  /* Relative URLs, so the viewer also works behind a path prefix; the service serves it at /. */
-  const endpoint = (path) => new URL(path, window.location.href);
+  /* The contract's absolute paths (GET /defaults, POST /solve, /ws/solve) on the page's own host. */
+  const endpoint = (path) => new URL("/" + path, window.location.href);
 
   async function loadDefaults() {
     setStatus("Loading defaults…", "busy");
@@ -661,7 +662,8 @@
       setResponse(body, req);
       const ms = (performance.now() - t0).toFixed(0);
       const nWarn = Array.isArray(body.warnings) ? body.warnings.length : 0;
-      setStatus(`${body.points} points, ${methodOrder(body.results).length} methods, ${nWarn} warnings, ${ms} ms round trip — solved`, "ok");
+      const nMeth = methodOrder(body.results).length;
+      setStatus(`${body.points} points, ${nMeth} method${nMeth === 1 ? "" : "s"}, ${nWarn} warning${nWarn === 1 ? "" : "s"}, ${ms} ms round trip — solved`, "ok");
     } catch (e) {
       if (e.name === "AbortError") setStatus("Solve cancelled", "info");
       else setStatus(`POST /solve failed: ${e.message}`, "error");
@@ -694,7 +696,7 @@
     $("step-count").textContent = "0";
 
     // `phase` tells the close handler whether a close was expected.
-    const session = { phase: "connecting", cancelled: false };
+    const session = { phase: "connecting" };
     let ws;
     try {
       ws = new WebSocket(wsUrl());
@@ -721,10 +723,8 @@
       }
       onStreamMessage(msg, req, session);
     };
-    ws.onerror = () => {
-      // Browsers give no detail here; the close event that follows carries the code.
-      session.sawError = true;
-    };
+    // No onerror handler: browsers give no detail there; the close event that follows carries
+    // the code, and onclose reports it.
     ws.onclose = (ev) => {
       if (state.wsSession !== session) return;                // a newer stream owns the page
       state.ws = null;
@@ -751,6 +751,7 @@
         break;
       }
       case "step": {
+        if (session.phase === "result") break;   // steps after the result would only reset it
         if (!state.live) startLive({ points: 0, methods: ["nullspace"], trajectory: null }, req);
         applyStep(msg);
         state.lastStepCount += 1;
@@ -1334,7 +1335,14 @@
     if (!any) {
       ctx.fillStyle = "#6b7788"; ctx.textAlign = "center"; ctx.textBaseline = "middle";
       ctx.font = "12px system-ui, sans-serif";
-      ctx.fillText(cfg.empty || "no data yet", m.l + pw / 2, m.t + ph / 2);
+      // Word-wrap the message to the plot width.
+      const lines = [];
+      (cfg.empty || "no data yet").split(" ").forEach((word) => {
+        const last = lines.length ? lines[lines.length - 1] : null;
+        if (last !== null && ctx.measureText(last + " " + word).width <= pw - 16) lines[lines.length - 1] = last + " " + word;
+        else lines.push(word);
+      });
+      lines.forEach((line, i) => ctx.fillText(line, m.l + pw / 2, m.t + ph / 2 + (i - (lines.length - 1) / 2) * 15));
     }
 
     // Legend, above the plot area.
@@ -1440,7 +1448,7 @@
       n, cursor,
       empty: !resp ? "no result yet"
         : state.live ? "singularity measures arrive with the result"
-          : `no singularity measures for ${state.method || "this method"} (robot outside the arm family?)`,
+          : `no singularity measures for ${state.method || "this method"} (null: robot outside the arm family)`,
     });
   }
 
@@ -1670,6 +1678,7 @@
         drawArmView();
         drawPlots();
         updateTimelineLabel();
+        if (state.live) renderNullspace();   // live projected-gradient readout
       } catch (e) {
         setStatus(`Viewer error: ${e.message}`, "error");
         throw e;
