@@ -1,1 +1,5 @@
+pub mod error;
 pub mod kinematics;
+pub mod path;
+pub mod solve;
+pub mod solvers;

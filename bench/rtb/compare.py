@@ -9,6 +9,7 @@ RTB's own closed-form IK), for the default arm and cut, and for the 30 mm nozzle
     python bench/rtb/compare.py --quick    # one timed run, for a smoke test
 
 It prints a Markdown report and writes, next to this file,
+  results.md           that report
   results.json         every number of the report, machine and versions
   reference_path.json  the 300 ctraj positions and RTB's trapezoidal s for n=10 and n=70
 
@@ -598,7 +599,9 @@ def main():
 
     results["machine"]["loadavg_at_end"] = list(os.getloadavg())
     (args.out_dir / "results.json").write_text(json.dumps(results, indent=1) + "\n")
-    print(report(results, table, closed_dev, rot_dev))
+    text = report(results, table, closed_dev, rot_dev)
+    (args.out_dir / "results.md").write_text(text + "\n")
+    print(text)
 
 
 def fmt(x, spec=".3g"):
@@ -629,12 +632,13 @@ def report(res, table, closed_dev, rot_dev):
     out.append("- [dh] = DHRobot.fkine/jacob0 (Python), [ets] = robot.ets() eval/jacob0 (C++ extension); "
                "manipulability = sqrt(det(J5 J5^T)) of rows vx vy vz wx wy of jacob0 (mm^3)")
     out.append("")
-    out.append("| case | method | elapsed (s) | µs/point | max pos err (mm) | rms pos err (mm) "
+    out.append("| case | method | median (s) | µs/point | min (s) | max pos err (mm) | rms pos err (mm) "
                "| max beam err (rad) | mean manip. |")
-    out.append("|---|---|---:|---:|---:|---:|---:|---:|")
+    out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for case, name, r in table:
         out.append(
             f"| {case} | {name} | {r['elapsed_median_s']:.4f} | {r['us_per_point']:.1f} | "
+            f"{min(r['elapsed_all_s']):.4f} | "
             f"{fmt(r.get('position_error_max_mm'))} | {fmt(r.get('position_error_rms_mm'))} | "
             f"{fmt(r.get('orientation_error_max_rad'))} | {fmt(r.get('manipulability_mean'), '.6g')} |"
         )

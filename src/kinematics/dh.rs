@@ -57,6 +57,14 @@ impl DhLink {
     /// every solver.
     #[inline]
     pub fn apply(&self, parent: &Pose, q: f64) -> Pose {
+        self.apply_with_step(parent, q).0
+    }
+
+    /// [`apply`](Self::apply), also returning the origin's displacement `a·x_i + d·z_{i−1}`
+    /// computed directly: the Jacobian sums these from the tip backwards to get the lever arms
+    /// p_e − o_i without the cancellation of subtracting two large positions.
+    #[inline]
+    pub fn apply_with_step(&self, parent: &Pose, q: f64) -> (Pose, Vector3<f64>) {
         let (st, ct) = (q + self.offset).sin_cos();
         let (sa, ca) = (self.sin_alpha, self.cos_alpha);
         let r = &parent.rotation;
@@ -65,10 +73,14 @@ impl DhLink {
         let y1 = y * ct - x * st;
         let y2 = y1 * ca + z * sa;
         let z2 = z * ca - y1 * sa;
-        Pose {
-            rotation: Matrix3::from_columns(&[x1, y2, z2]),
-            translation: parent.translation + x1 * self.a + z * self.d,
-        }
+        let step = x1 * self.a + z * self.d;
+        (
+            Pose {
+                rotation: Matrix3::from_columns(&[x1, y2, z2]),
+                translation: parent.translation + step,
+            },
+            step,
+        )
     }
 
     /// The link transform A(q) from frame i−1 to frame i (seed §2).

@@ -9,20 +9,24 @@ use nalgebra::{Matrix5xX, Matrix6xX, Vector3};
 use super::dh::Robot;
 use super::pose::Pose;
 
-/// The joint axes, their origins and the tool point for one configuration: everything the
-/// Jacobian and its derivatives are made of.
+/// The joint axes, their lever arms to the tool point and the tool pose for one
+/// configuration: everything the Jacobian and its derivatives are made of.
 #[derive(Clone, Debug)]
 pub struct JacobianTerms {
     /// z_{i−1}, the axis of joint i, in the world.
     pub axes: Vec<Vector3<f64>>,
-    /// o_{i−1}, a point on the axis of joint i, in the world.
-    pub origins: Vec<Vector3<f64>>,
+    /// p_e − o_{i−1}: from a point on the axis of joint i to the tool point, in the world.
+    pub levers: Vec<Vector3<f64>>,
     /// The tool pose.
     pub tool: Pose,
 }
 
 impl Robot {
     /// Tool pose and geometric Jacobian (6 × dof) in one pass over the chain.
+    ///
+    /// The lever arms p_e − o_{i−1} are summed from the tip backwards out of each link's own
+    /// displacement, never as a difference of positions: the last column of the seed's arm
+    /// (tool on the z6 axis) then has a linear part of exactly zero, as it should.
     pub fn pose_and_jacobian(&self, q: &[f64]) -> (Pose, Matrix6xX<f64>) {
         assert_eq!(
             q.len(),
@@ -32,21 +36,21 @@ impl Robot {
         let n = self.dof();
         let mut j = Matrix6xX::zeros(n);
         let mut t = *self.base();
-        // First pass: store each joint's origin in the linear rows and its axis in the angular
-        // rows; the linear part needs p_e, known only at the end of the chain.
+        // Forward: axis z_{i−1} into the angular rows, the link's displacement into the linear
+        // rows (overwritten by the backward pass).
         for (i, (link, &qi)) in self.links().iter().zip(q).enumerate() {
-            j.fixed_view_mut::<3, 1>(0, i).copy_from(&t.translation);
             j.fixed_view_mut::<3, 1>(3, i)
                 .copy_from(&t.rotation.column(2));
-            t = link.apply(&t, qi);
+            let (next, step) = link.apply_with_step(&t, qi);
+            j.fixed_view_mut::<3, 1>(0, i).copy_from(&step);
+            t = next;
         }
+        let mut lever = t.rotation * self.tool().translation;
         let tool = t.compose(self.tool());
-        let pe = tool.translation;
-        for i in 0..n {
-            let o: Vector3<f64> = j.fixed_view::<3, 1>(0, i).into_owned();
+        for i in (0..n).rev() {
+            lever += j.fixed_view::<3, 1>(0, i);
             let z: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
-            j.fixed_view_mut::<3, 1>(0, i)
-                .copy_from(&z.cross(&(pe - o)));
+            j.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(&lever));
         }
         (tool, j)
     }
@@ -56,24 +60,31 @@ impl Robot {
         self.pose_and_jacobian(q).1
     }
 
-    /// Axes, origins and tool pose (for the Jacobian's derivatives).
+    /// Axes, lever arms and tool pose (for the Jacobian and its derivatives).
     pub fn jacobian_terms(&self, q: &[f64]) -> JacobianTerms {
         assert_eq!(
             q.len(),
             self.dof(),
             "joint vector length must equal the number of joints"
         );
-        let mut axes = Vec::with_capacity(self.dof());
-        let mut origins = Vec::with_capacity(self.dof());
+        let n = self.dof();
+        let mut axes = Vec::with_capacity(n);
+        let mut levers = Vec::with_capacity(n);
         let mut t = *self.base();
         for (link, &qi) in self.links().iter().zip(q) {
             axes.push(t.rotation.column(2).into_owned());
-            origins.push(t.translation);
-            t = link.apply(&t, qi);
+            let (next, step) = link.apply_with_step(&t, qi);
+            levers.push(step);
+            t = next;
+        }
+        let mut lever = t.rotation * self.tool().translation;
+        for l in levers.iter_mut().rev() {
+            lever += *l;
+            *l = lever;
         }
         JacobianTerms {
             axes,
-            origins,
+            levers,
             tool: t.compose(self.tool()),
         }
     }
@@ -82,11 +93,9 @@ impl Robot {
 impl JacobianTerms {
     /// The geometric Jacobian (6 × dof) built from the terms.
     pub fn jacobian(&self) -> Matrix6xX<f64> {
-        let pe = self.tool.translation;
         let mut j = Matrix6xX::zeros(self.axes.len());
-        for (i, (z, o)) in self.axes.iter().zip(&self.origins).enumerate() {
-            j.fixed_view_mut::<3, 1>(0, i)
-                .copy_from(&z.cross(&(pe - o)));
+        for (i, (z, r)) in self.axes.iter().zip(&self.levers).enumerate() {
+            j.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(r));
             j.fixed_view_mut::<3, 1>(3, i).copy_from(z);
         }
         j
@@ -98,17 +107,12 @@ impl JacobianTerms {
     /// a_k × (p_e − o_k) for k ≥ c (only the tool point moves).
     #[inline]
     pub fn column_derivative(&self, c: usize, k: usize) -> (Vector3<f64>, Vector3<f64>) {
-        let pe = self.tool.translation;
-        let (ac, oc, ak) = (self.axes[c], self.origins[c], self.axes[k]);
+        let (ac, rc, ak) = (self.axes[c], self.levers[c], self.axes[k]);
         if k < c {
             let d_axis = ak.cross(&ac);
-            let r = pe - oc;
-            (d_axis.cross(&r) + ac.cross(&ak.cross(&r)), d_axis)
+            (d_axis.cross(&rc) + ac.cross(&ak.cross(&rc)), d_axis)
         } else {
-            (
-                ac.cross(&ak.cross(&(pe - self.origins[k]))),
-                Vector3::zeros(),
-            )
+            (ac.cross(&ak.cross(&self.levers[k])), Vector3::zeros())
         }
     }
 }

@@ -1,0 +1,567 @@
+//! One solve, end to end: validate → build the cutting path → check every point is reachable
+//! → run the requested methods in order (analytic, open loop, closed loop, null space) →
+//! metrics, warnings and the comparison across methods. Synchronous; the HTTP layer runs it
+//! on a blocking thread and streams its progress.
+
+use std::time::{Duration, Instant};
+
+use crate::error::FieldError;
+use crate::kinematics::angles::wrap_to_pi;
+use crate::kinematics::{ArmGeometry, Configuration, Robot, SingularityThresholds};
+use crate::path::{CuttingPath, PathSpec, PointsPerSide, Polygon, TimeScaling};
+use crate::solvers::closed_loop::{self, ClosedLoopParams};
+use crate::solvers::nullspace::{self, NullspaceParams, NullspaceReport};
+use crate::solvers::{
+    Control, Flow, JointPath, Method, Metrics, Outcome, PerStep, Problem, Run, StepReport, Stopped,
+    analytic, open_loop,
+};
+
+/// The default task (DESIGN.md): a 60 × 100 mm rectangle with its top-left corner at
+/// (100, 50), cut at z = −50 from 30 mm above, 10 + 4·70 + 10 = 300 points, dt = 0.01 s.
+pub mod defaults {
+    /// Polygon vertices, mm.
+    pub const POLYGON: [[f64; 2]; 4] =
+        [[100.0, 50.0], [160.0, 50.0], [160.0, -50.0], [100.0, -50.0]];
+    /// Cutting plane height, mm.
+    pub const CUT_Z: f64 = -50.0;
+    /// Start and end height above the plane, mm.
+    pub const APPROACH_HEIGHT: f64 = 30.0;
+    /// Points per polygon side.
+    pub const POINTS_PER_SIDE: usize = 70;
+    /// Points of the descent and of the ascent.
+    pub const POINTS_APPROACH: usize = 10;
+    /// Time step, s: 300 points in 3 s, slow enough for a cutter, and the k0 of DESIGN.md.
+    pub const DT: f64 = 0.01;
+}
+
+/// Service-side bounds on a request's size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SizeLimits {
+    /// Most path points per request.
+    pub max_points: usize,
+    /// Most polygon vertices.
+    pub max_vertices: usize,
+}
+
+impl Default for SizeLimits {
+    fn default() -> Self {
+        Self {
+            max_points: 20_000,
+            max_vertices: 1_000,
+        }
+    }
+}
+
+/// A validated solve request.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveSpec {
+    /// The arm.
+    pub robot: Robot,
+    /// The path to build.
+    pub path: PathSpec,
+    /// Methods to report, in run order, without duplicates.
+    pub methods: Vec<Method>,
+    /// Whether the client named the methods (an unsupported closed form is then an error; by
+    /// default it is skipped with a warning).
+    pub methods_explicit: bool,
+    /// Closed-form branch, also the start of the differential methods.
+    pub configuration: Configuration,
+    /// Closed-loop parameters.
+    pub closed_loop: ClosedLoopParams,
+    /// Null-space parameters.
+    pub nullspace: NullspaceParams,
+    /// Singularity warning thresholds.
+    pub thresholds: SingularityThresholds,
+    /// Start configuration for arms without a closed form.
+    pub initial_q: Option<Vec<f64>>,
+}
+
+impl SolveSpec {
+    /// The default request: the seed's arm and the default task, all four methods.
+    pub fn default_task() -> Self {
+        let polygon =
+            Polygon::new(defaults::POLYGON.to_vec(), 4).expect("default polygon is valid");
+        let path = PathSpec::new(
+            polygon,
+            defaults::CUT_Z,
+            defaults::APPROACH_HEIGHT,
+            PointsPerSide::Uniform(defaults::POINTS_PER_SIDE),
+            defaults::POINTS_APPROACH,
+            defaults::DT,
+            TimeScaling::Trapezoidal,
+            usize::MAX,
+        )
+        .expect("default task is valid");
+        Self {
+            robot: Robot::seed_arm(),
+            path,
+            methods: Method::ALL.to_vec(),
+            methods_explicit: false,
+            configuration: Configuration::default(),
+            closed_loop: ClosedLoopParams::default(),
+            nullspace: NullspaceParams::default(),
+            thresholds: SingularityThresholds::default(),
+            initial_q: None,
+        }
+    }
+
+    /// Cross-field checks the parts cannot make alone. Paths are absolute (`closed_loop.gain`).
+    pub fn validate(&self) -> Vec<FieldError> {
+        let mut errors = Vec::new();
+        let c = &self.closed_loop;
+        let kdt = c.gain * self.path.dt;
+        if !c.gain.is_finite() || !(kdt > 0.0 && kdt < 2.0) {
+            errors.push(FieldError::new(
+                "closed_loop.gain",
+                format!("gain·dt must lie in (0, 2) for the error to contract; gain = {} 1/s with dt = {} s gives {kdt}", c.gain, self.path.dt),
+            ));
+        }
+        if !c.tolerance.is_finite() || !(1e-15..=1.0).contains(&c.tolerance) {
+            errors.push(FieldError::new(
+                "closed_loop.tolerance",
+                "must be in [1e-15, 1] (mm and rad)",
+            ));
+        }
+        if c.max_iterations > 100 {
+            errors.push(FieldError::new("closed_loop.max_iterations", "at most 100"));
+        }
+        let k0 = self.nullspace.k0;
+        if !k0.is_finite() || !(0.0..=1e6).contains(&k0) {
+            errors.push(FieldError::new(
+                "nullspace.k0",
+                "must be a finite number in [0, 1e6]",
+            ));
+        }
+        if self.methods.is_empty() {
+            errors.push(FieldError::new("methods", "name at least one method"));
+        }
+        if let Some(q) = &self.initial_q {
+            if q.len() != self.robot.dof() {
+                errors.push(FieldError::new(
+                    "initial_q",
+                    format!(
+                        "expected {} joint values, got {}",
+                        self.robot.dof(),
+                        q.len()
+                    ),
+                ));
+            } else if let Some(i) = q.iter().position(|v| !v.is_finite()) {
+                errors.push(FieldError::new(
+                    format!("initial_q[{i}]"),
+                    "must be a finite number",
+                ));
+            }
+        }
+        for (name, v) in [
+            ("elbow", self.thresholds.elbow),
+            ("shoulder", self.thresholds.shoulder),
+            ("wrist", self.thresholds.wrist),
+        ] {
+            if !v.is_finite() || v < 0.0 {
+                errors.push(FieldError::new(
+                    format!("singularity_thresholds.{name}"),
+                    "must be a finite number ≥ 0",
+                ));
+            }
+        }
+        errors
+    }
+}
+
+/// A point the arm cannot reach.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnreachablePoint {
+    /// Path index.
+    pub index: usize,
+    /// Desired tool position, mm.
+    pub position: [f64; 3],
+    /// Why.
+    pub reason: String,
+}
+
+/// Why a solve produced no result.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The request is invalid (fields named).
+    #[error("invalid request")]
+    Invalid(Vec<FieldError>),
+    /// Points of the path are out of reach (before any solver ran).
+    #[error("{} path points are out of reach", .0.len())]
+    Unreachable(Vec<UnreachablePoint>),
+    /// Cancelled or out of time.
+    #[error(transparent)]
+    Stopped(#[from] Stopped),
+}
+
+/// A remark on the solve, for the response's `warnings`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Warning {
+    /// Machine-readable kind (`nullspace_inactive`, `singularity`, `joint_jump`, ...).
+    pub code: &'static str,
+    /// The method it concerns, if one.
+    pub method: Option<Method>,
+    /// The path point it concerns, if one.
+    pub index: Option<usize>,
+    /// For a person.
+    pub message: String,
+}
+
+/// One method's answer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MethodResult {
+    /// Which method.
+    pub method: Method,
+    /// Joints per point.
+    pub joints: JointPath,
+    /// Solver time, excluding time spent in the progress callback.
+    pub elapsed: Duration,
+    /// Per-point series.
+    pub per_step: PerStep,
+    /// Their summary.
+    pub metrics: Metrics,
+    /// Completed or diverged.
+    pub outcome: Outcome,
+    /// The null-space method's report.
+    pub nullspace: Option<NullspaceReport>,
+    /// Null space only: mean manipulability relative to the closed-loop result, minus 1.
+    pub manipulability_gain: Option<f64>,
+}
+
+/// Joint-space deviation of a method from the analytic solution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Deviation {
+    /// The method compared.
+    pub method: Method,
+    /// Largest |q − q_analytic| over points and joints (wrapped), rad.
+    pub max: f64,
+    /// RMS over points and joints, rad.
+    pub rms: f64,
+}
+
+/// Everything a solve returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolveOutcome {
+    /// The Cartesian path.
+    pub path: CuttingPath,
+    /// Results in run order (only requested methods).
+    pub results: Vec<MethodResult>,
+    /// Remarks.
+    pub warnings: Vec<Warning>,
+    /// Deviation from the analytic joints, when analytic ran.
+    pub comparison: Vec<Deviation>,
+    /// The configuration the differential methods started from.
+    pub initial_q: Vec<f64>,
+}
+
+impl SolveOutcome {
+    /// The result of `method`, if it ran.
+    pub fn result(&self, method: Method) -> Option<&MethodResult> {
+        self.results.iter().find(|r| r.method == method)
+    }
+}
+
+/// At most this many warnings of one code per method (then one summary line).
+const WARNINGS_PER_KIND: usize = 5;
+/// At most this many unreachable points are listed.
+const UNREACHABLE_LISTED: usize = 50;
+
+/// Runs a solve. `progress` sees every step of every method and may stop the solve;
+/// `deadline` bounds its time.
+pub fn solve(
+    spec: &SolveSpec,
+    progress: &mut dyn FnMut(&StepReport) -> Flow,
+    deadline: Option<Instant>,
+) -> Result<SolveOutcome, SolveError> {
+    let errors = spec.validate();
+    if !errors.is_empty() {
+        return Err(SolveError::Invalid(errors));
+    }
+    let robot = &spec.robot;
+    let mut warnings = Vec::new();
+    let geometry = ArmGeometry::of(robot);
+    let mut methods = spec.methods.clone();
+    if let Err(unsupported) = &geometry {
+        if methods.contains(&Method::Analytic) {
+            if spec.methods_explicit {
+                return Err(SolveError::Invalid(vec![FieldError::new(
+                    "methods",
+                    format!("analytic is not available for this robot: {unsupported}"),
+                )]));
+            }
+            methods.retain(|m| *m != Method::Analytic);
+            warnings.push(Warning {
+                code: "analytic_unavailable",
+                method: Some(Method::Analytic),
+                index: None,
+                message: unsupported.to_string(),
+            });
+        }
+    }
+    let geometry = geometry.ok();
+    let path = spec.path.build();
+    let mut control = Control::new(progress, deadline);
+
+    // Reach, before any solver runs.
+    let mut unreachable = Vec::new();
+    if let Some(g) = &geometry {
+        for (i, pose) in path.poses.iter().enumerate() {
+            if let Err(e) = g.reachability(robot, pose) {
+                unreachable.push(UnreachablePoint {
+                    index: i,
+                    position: pose.translation.into(),
+                    reason: e.to_string(),
+                });
+            }
+        }
+    }
+    if !unreachable.is_empty() {
+        unreachable.truncate(UNREACHABLE_LISTED);
+        return Err(SolveError::Unreachable(unreachable));
+    }
+    control.check_deadline()?;
+
+    let problem = Problem {
+        robot,
+        geometry: geometry.as_ref(),
+        path: &path,
+    };
+    let initial_q = initial_configuration(spec, &problem)?;
+
+    let mut results: Vec<MethodResult> = Vec::new();
+    let mut baseline: Option<MethodResult> = None;
+    let needs_closed_loop =
+        methods.contains(&Method::ClosedLoop) || methods.contains(&Method::Nullspace);
+    for method in Method::ALL {
+        if !(methods.contains(&method) || (method == Method::ClosedLoop && needs_closed_loop)) {
+            continue;
+        }
+        let started = Instant::now();
+        let before = control.callback_time();
+        let (run, report) = match method {
+            Method::Analytic => {
+                let g = geometry
+                    .as_ref()
+                    .expect("analytic only runs for the family");
+                (
+                    analytic::run(&problem, g, spec.configuration, &mut control)?,
+                    None,
+                )
+            }
+            Method::OpenLoop => (open_loop::run(&problem, &initial_q, &mut control)?, None),
+            Method::ClosedLoop => (
+                closed_loop::run(&problem, &initial_q, &spec.closed_loop, &mut control)?,
+                None,
+            ),
+            Method::Nullspace => {
+                let base = baseline
+                    .as_ref()
+                    .map(|b| b.per_step.manipulability.as_slice());
+                let (run, report) = nullspace::run(
+                    &problem,
+                    &initial_q,
+                    &spec.closed_loop,
+                    &spec.nullspace,
+                    base,
+                    &mut control,
+                )?;
+                (run, Some(report))
+            }
+        };
+        let elapsed = started
+            .elapsed()
+            .saturating_sub(control.callback_time() - before);
+        let result = finish(
+            method,
+            run,
+            report,
+            elapsed,
+            &spec.thresholds,
+            &mut warnings,
+        );
+        if method == Method::ClosedLoop {
+            if methods.contains(&Method::ClosedLoop) {
+                results.push(result.clone());
+            }
+            baseline = Some(result);
+        } else {
+            results.push(result);
+        }
+    }
+    if let (Some(ns), Some(base)) = (
+        results.iter_mut().find(|r| r.method == Method::Nullspace),
+        &baseline,
+    ) {
+        let (m_ns, m_cl) = (
+            ns.metrics.manipulability.mean,
+            base.metrics.manipulability.mean,
+        );
+        ns.manipulability_gain = Some(if m_cl > 0.0 { m_ns / m_cl - 1.0 } else { 0.0 });
+        if let Some(report) = &ns.nullspace {
+            if !report.active {
+                warnings.push(Warning {
+                    code: "nullspace_inactive",
+                    method: Some(Method::Nullspace),
+                    index: None,
+                    message: format!(
+                        "the {} objective cannot act: its gradient projected on the task null space is {:.1e} at most (|∇w| up to {:.1e}). With the tool on the z6 axis and a vertical beam the task Jacobian's 6th column is zero, the null space is q6 alone and manipulability does not depend on q6. Use objective joint_limits, or a tool offset (e.g. a nozzle 30 mm along x6) to make the redundancy real.",
+                        report.objective.name(),
+                        report.projected_gradient_stats.max,
+                        report.gradient_norm.iter().copied().fold(0.0, f64::max),
+                    ),
+                });
+            }
+        }
+    }
+    let comparison = match results.iter().find(|r| r.method == Method::Analytic) {
+        Some(a) => results
+            .iter()
+            .filter(|r| r.method != Method::Analytic)
+            .map(|r| deviation(r, a))
+            .collect(),
+        None => Vec::new(),
+    };
+    Ok(SolveOutcome {
+        path,
+        results,
+        warnings,
+        comparison,
+        initial_q,
+    })
+}
+
+/// The configuration at point 0 that the differential methods start from: the closed form in
+/// the requested branch, else `initial_q` refined onto the first pose, else Newton from a few
+/// starts.
+fn initial_configuration(spec: &SolveSpec, problem: &Problem) -> Result<Vec<f64>, SolveError> {
+    let (robot, path) = (problem.robot, problem.path);
+    let (first, beam) = (&path.poses[0], &path.beams[0]);
+    if let Some(g) = problem.geometry {
+        if spec.initial_q.is_none() {
+            let s = g.solve(robot, first, spec.configuration).map_err(|e| {
+                SolveError::Unreachable(vec![UnreachablePoint {
+                    index: 0,
+                    position: first.translation.into(),
+                    reason: e.to_string(),
+                }])
+            })?;
+            return Ok(s.q.to_vec());
+        }
+    }
+    let mut starts: Vec<Vec<f64>> = Vec::new();
+    if let Some(q) = &spec.initial_q {
+        starts.push(q.clone());
+    }
+    starts.push(robot.joint_limits().iter().map(|l| l.mid()).collect());
+    starts.push(vec![0.0; robot.dof()]);
+    for k in 1..=6 {
+        starts.push(
+            (0..robot.dof())
+                .map(|j| wrap_to_pi(0.7 * k as f64 + 1.3 * j as f64))
+                .collect(),
+        );
+    }
+    for start in starts {
+        let (q, ok) = closed_loop::solve_pose(robot, first, beam, &start, 1e-12, 200);
+        if ok {
+            return Ok(q);
+        }
+    }
+    Err(SolveError::Unreachable(vec![UnreachablePoint {
+        index: 0,
+        position: first.translation.into(),
+        reason: "no closed form for this robot and Newton's method found no configuration reaching it; give initial_q near a solution".into(),
+    }]))
+}
+
+fn finish(
+    method: Method,
+    run: Run,
+    nullspace: Option<NullspaceReport>,
+    elapsed: Duration,
+    thresholds: &SingularityThresholds,
+    warnings: &mut Vec<Warning>,
+) -> MethodResult {
+    let mut counts: std::collections::HashMap<&'static str, usize> = Default::default();
+    for note in &run.notes {
+        let c = counts.entry(note.code).or_default();
+        *c += 1;
+        if *c <= WARNINGS_PER_KIND {
+            warnings.push(Warning {
+                code: note.code,
+                method: Some(method),
+                index: Some(note.index),
+                message: note.message.clone(),
+            });
+        }
+    }
+    for (code, c) in counts {
+        if c > WARNINGS_PER_KIND {
+            warnings.push(Warning {
+                code,
+                method: Some(method),
+                index: None,
+                message: format!("{} more points with {code}", c - WARNINGS_PER_KIND),
+            });
+        }
+    }
+    if let Outcome::Diverged { index } = run.outcome {
+        warnings.push(Warning {
+            code: "diverged",
+            method: Some(method),
+            index: Some(index),
+            message: format!(
+                "the method stopped at point {index}; results cover points 0..{index}"
+            ),
+        });
+    }
+    if let Some(s) = &run.per_step.singularity {
+        for (name, series, threshold) in [
+            ("elbow", &s.elbow, thresholds.elbow),
+            ("shoulder", &s.shoulder, thresholds.shoulder),
+            ("wrist", &s.wrist, thresholds.wrist),
+        ] {
+            if let Some((i, v)) = series.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)) {
+                if *v < threshold {
+                    warnings.push(Warning {
+                        code: "singularity",
+                        method: Some(method),
+                        index: Some(i),
+                        message: format!("near the {name} singularity: measure {v:.3e} below the threshold {threshold} (minimum at point {i})"),
+                    });
+                }
+            }
+        }
+    }
+    let metrics = Metrics::of(&run.per_step, &run.joints);
+    MethodResult {
+        method,
+        joints: run.joints,
+        elapsed,
+        per_step: run.per_step,
+        metrics,
+        outcome: run.outcome,
+        nullspace,
+        manipulability_gain: None,
+    }
+}
+
+fn deviation(r: &MethodResult, analytic: &MethodResult) -> Deviation {
+    let (mut max, mut sq, mut count) = (0.0f64, 0.0, 0usize);
+    for (a, b) in r.joints.iter().zip(analytic.joints.iter()) {
+        for (x, y) in a.iter().zip(b) {
+            let d = wrap_to_pi(x - y).abs();
+            max = max.max(d);
+            sq += d * d;
+            count += 1;
+        }
+    }
+    Deviation {
+        method: r.method,
+        max,
+        rms: if count > 0 {
+            (sq / count as f64).sqrt()
+        } else {
+            0.0
+        },
+    }
+}

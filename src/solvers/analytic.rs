@@ -1,0 +1,115 @@
+//! The closed-form inverse at every path point (seed §5.1.3): one branch for the whole path,
+//! unwrapped against the previous point so the joint path is continuous.
+
+use super::{
+    Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped,
+};
+use crate::kinematics::angles::{nearest, unwrap_configuration, wrapped_distance};
+use crate::kinematics::{ArmGeometry, Configuration};
+
+/// A joint step larger than this between consecutive points (rad) is reported: at the path's
+/// resolution it means a branch change or a pass near a singularity, not smooth motion.
+pub const JOINT_JUMP: f64 = 0.35;
+
+/// Runs the closed form over the path in `configuration`.
+pub fn run(
+    problem: &Problem,
+    geometry: &ArmGeometry,
+    configuration: Configuration,
+    control: &mut Control,
+) -> Result<Run, Stopped> {
+    let (robot, path) = (problem.robot, problem.path);
+    let n = path.len();
+    let mut joints = JointPath::with_capacity(6, n);
+    let mut per_step = PerStep::with_capacity(n, true);
+    let mut notes = Vec::new();
+    let mut previous: Option<[f64; 6]> = None;
+    for (i, target) in path.poses.iter().enumerate() {
+        let solution = match geometry.solve(robot, target, configuration) {
+            Ok(s) => s,
+            Err(e) => {
+                // The orchestrator checks reach before any solver runs; this is a safety net.
+                notes.push(Note {
+                    index: i,
+                    code: "unreachable",
+                    message: e.to_string(),
+                });
+                return Ok(Run {
+                    joints,
+                    per_step,
+                    outcome: Outcome::Diverged { index: i },
+                    notes,
+                });
+            }
+        };
+        let mut q = solution.q;
+        if solution.degenerate.any() {
+            // Not unique here: take the branch nearest the previous point to stay continuous.
+            if let (Some(prev), Ok(all)) = (previous, geometry.solve_all(robot, target)) {
+                if let Some(k) = nearest(all.iter().map(|s| &s.q[..]), &prev) {
+                    q = all[k].q;
+                }
+            }
+            notes.push(Note {
+                index: i,
+                code: "degenerate",
+                message: format!(
+                    "closed form not unique at this point ({:?})",
+                    solution.degenerate
+                ),
+            });
+        }
+        if let Some(prev) = previous {
+            unwrap_configuration(&mut q, &prev);
+            let step = q
+                .iter()
+                .zip(&prev)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            if step > JOINT_JUMP {
+                let mut message = format!("joint step of {step:.3} rad from the previous point");
+                if let Ok(all) = geometry.solve_all(robot, target) {
+                    if let Some(k) = nearest(all.iter().map(|s| &s.q[..]), &prev) {
+                        if all[k].configuration != configuration
+                            && wrapped_distance(&all[k].q, &prev) < JOINT_JUMP
+                        {
+                            message.push_str(&format!("; the path continues smoothly in branch {:?} — the requested branch flips here", all[k].configuration));
+                        }
+                    }
+                }
+                notes.push(Note {
+                    index: i,
+                    code: "joint_jump",
+                    message,
+                });
+            }
+        }
+        let (reached, jacobian) = robot.pose_and_jacobian(&q);
+        let m = per_step.record(
+            target,
+            &path.beams[i],
+            &q,
+            &reached,
+            &jacobian,
+            Some(geometry),
+        );
+        joints.push(&q);
+        control.step(&StepReport {
+            method: Method::Analytic,
+            index: i,
+            q: &q,
+            position_error: m.position_error,
+            orientation_error: m.orientation_error,
+            manipulability: m.manipulability,
+            manipulability_baseline: None,
+            projected_gradient_norm: None,
+        })?;
+        previous = Some(q);
+    }
+    Ok(Run {
+        joints,
+        per_step,
+        outcome: Outcome::Completed,
+        notes,
+    })
+}

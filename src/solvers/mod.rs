@@ -1,0 +1,242 @@
+//! The four inversions of the cutting path (seed §5), each over the whole path, each
+//! returning the joints per point and the metrics of [`metrics`]:
+//!
+//! - [`analytic`]: the closed form at every point, one branch, unwrapped (seed §5.1);
+//! - [`open_loop`]: the seed's Euler integration of q̇ = J⁺v (seed §5.2.1);
+//! - [`closed_loop`]: CLIK with error feedback and per-point Newton refinement (seed §5.2.2);
+//! - [`nullspace`]: closed loop plus (I − J⁺J)·k0·∇w (seed §5.3).
+//!
+//! Progress leaves every method through a callback that can say "stop" ([`Control`]).
+
+pub mod analytic;
+pub mod closed_loop;
+pub mod differential;
+pub mod metrics;
+pub mod nullspace;
+pub mod open_loop;
+
+use std::time::{Duration, Instant};
+
+use crate::kinematics::{ArmGeometry, Robot};
+use crate::path::CuttingPath;
+pub use metrics::{Metrics, PerStep, Stats};
+
+/// An inversion method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Method {
+    /// Closed form at every point.
+    Analytic,
+    /// The seed's open-loop differential inversion.
+    OpenLoop,
+    /// Closed-loop inverse kinematics.
+    ClosedLoop,
+    /// Closed loop with null-space optimisation of a secondary objective.
+    Nullspace,
+}
+
+impl Method {
+    /// All four, in the order they run.
+    pub const ALL: [Method; 4] = [
+        Method::Analytic,
+        Method::OpenLoop,
+        Method::ClosedLoop,
+        Method::Nullspace,
+    ];
+
+    /// The wire name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Analytic => "analytic",
+            Method::OpenLoop => "open_loop",
+            Method::ClosedLoop => "closed_loop",
+            Method::Nullspace => "nullspace",
+        }
+    }
+}
+
+/// Joint values per point, stored flat (point-major) so a 300-point path is one allocation.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct JointPath {
+    dof: usize,
+    values: Vec<f64>,
+}
+
+impl JointPath {
+    /// An empty path for `dof` joints with room for `points`.
+    pub fn with_capacity(dof: usize, points: usize) -> Self {
+        Self {
+            dof,
+            values: Vec::with_capacity(dof * points),
+        }
+    }
+    /// Appends one configuration.
+    pub fn push(&mut self, q: &[f64]) {
+        debug_assert_eq!(q.len(), self.dof);
+        self.values.extend_from_slice(q);
+    }
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.values.len().checked_div(self.dof).unwrap_or(0)
+    }
+    /// Whether no point was stored.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+    /// Joints per point.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// The configuration at point `i`.
+    pub fn point(&self, i: usize) -> &[f64] {
+        &self.values[i * self.dof..(i + 1) * self.dof]
+    }
+    /// Iterates over the configurations.
+    pub fn iter(&self) -> impl Iterator<Item = &[f64]> {
+        self.values.chunks_exact(self.dof.max(1))
+    }
+    /// Largest |q_i,j − q_{i−1},j| over consecutive points and joints.
+    pub fn max_step(&self) -> f64 {
+        (1..self.len())
+            .flat_map(|i| {
+                self.point(i)
+                    .iter()
+                    .zip(self.point(i - 1))
+                    .map(|(a, b)| (a - b).abs())
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// One point of a method's progress, as the callback sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct StepReport<'a> {
+    /// Which method.
+    pub method: Method,
+    /// Point index.
+    pub index: usize,
+    /// The joints at this point.
+    pub q: &'a [f64],
+    /// mm.
+    pub position_error: f64,
+    /// rad.
+    pub orientation_error: f64,
+    /// Task manipulability.
+    pub manipulability: f64,
+    /// The closed-loop solution's manipulability at this point (null-space method only).
+    pub manipulability_baseline: Option<f64>,
+    /// |(I − J⁺J)∇w| at this point (null-space method only).
+    pub projected_gradient_norm: Option<f64>,
+}
+
+/// The callback's answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Flow {
+    /// Go on.
+    Continue,
+    /// Stop the solve (the client went away).
+    Stop,
+}
+
+/// Why a solve stopped before the end.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum Stopped {
+    /// The progress callback said stop.
+    #[error("cancelled")]
+    Cancelled,
+    /// The time budget ran out.
+    #[error("the solve exceeded its time budget")]
+    Deadline,
+}
+
+/// Progress reporting and cancellation for one solve: the callback, the deadline, and the time
+/// spent inside the callback (not counted as solver time).
+pub struct Control<'a> {
+    progress: &'a mut dyn FnMut(&StepReport) -> Flow,
+    deadline: Option<Instant>,
+    in_callback: Duration,
+}
+
+impl<'a> Control<'a> {
+    /// A control with a progress callback and an optional deadline.
+    pub fn new(
+        progress: &'a mut dyn FnMut(&StepReport) -> Flow,
+        deadline: Option<Instant>,
+    ) -> Self {
+        Self {
+            progress,
+            deadline,
+            in_callback: Duration::ZERO,
+        }
+    }
+
+    /// Reports a step; `Err` when the solve must stop.
+    pub fn step(&mut self, report: &StepReport) -> Result<(), Stopped> {
+        let started = Instant::now();
+        let flow = (self.progress)(report);
+        self.in_callback += started.elapsed();
+        if flow == Flow::Stop {
+            return Err(Stopped::Cancelled);
+        }
+        self.check_deadline()
+    }
+
+    /// `Err` once the deadline has passed.
+    pub fn check_deadline(&self) -> Result<(), Stopped> {
+        match self.deadline {
+            Some(d) if Instant::now() >= d => Err(Stopped::Deadline),
+            _ => Ok(()),
+        }
+    }
+
+    /// Total time spent in the callback so far.
+    pub fn callback_time(&self) -> Duration {
+        self.in_callback
+    }
+}
+
+/// What every method works on.
+#[derive(Clone, Copy)]
+pub struct Problem<'a> {
+    /// The arm.
+    pub robot: &'a Robot,
+    /// Its closed-form geometry, when it belongs to the family.
+    pub geometry: Option<&'a ArmGeometry>,
+    /// The Cartesian path.
+    pub path: &'a CuttingPath,
+}
+
+/// How a method's run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// Every point solved.
+    Completed,
+    /// The integration produced a non-finite value at this point; the path stops before it.
+    Diverged {
+        /// First point that could not be computed.
+        index: usize,
+    },
+}
+
+/// A method's trajectory and its per-point record.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Run {
+    /// Joints per point.
+    pub joints: JointPath,
+    /// Per-point metrics.
+    pub per_step: PerStep,
+    /// Completed or diverged.
+    pub outcome: Outcome,
+    /// Points where something worth a warning happened: (index, code, message).
+    pub notes: Vec<Note>,
+}
+
+/// A remark a method makes about one point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Note {
+    /// Point index.
+    pub index: usize,
+    /// Machine-readable kind, e.g. `joint_jump`.
+    pub code: &'static str,
+    /// For a person.
+    pub message: String,
+}

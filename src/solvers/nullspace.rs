@@ -1,0 +1,191 @@
+//! Null-space optimisation of a secondary objective (seed §5.3):
+//!
+//! q̇ = J⁺(v + K e) + (I − J⁺J)·k0·∇w(q)
+//!
+//! on top of the closed loop of [`super::closed_loop`]. The seed ran `fminunc` per point and
+//! found a gain of 1e-9; with the tool on the z6 axis and the beam vertical that is exact: the
+//! task Jacobian's 6th column is zero, its null space is q6 alone, and the manipulability does
+//! not depend on q6, so (I − J⁺J)∇w = 0 (DESIGN.md). This module reports that (`active: false`
+//! with the projected-gradient norm) instead of pretending, offers the joint-limit distance
+//! (which does depend on q6), and works when the redundancy is real (a nozzle offset).
+//!
+//! k0 sizing: the null-space motion accumulated over the path is about k0·|∇w|·N·dt, so for the
+//! same effect k0 scales as 1/(N·dt) — halve it when the path takes twice as long (seed §5.3.1:
+//! "for high values of n, k0 should be smaller").
+
+use nalgebra::DVector;
+
+use super::closed_loop::{ClosedLoopParams, Secondary, track};
+use super::{Control, Problem, Run, Stats, Stopped};
+use crate::kinematics::manipulability::task_manipulability_gradient_from;
+use crate::kinematics::{BeamTask, Robot};
+
+/// The secondary objective w(q) to increase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Objective {
+    /// Task manipulability sqrt(det(J_t J_tᵀ)).
+    Manipulability,
+    /// Distance from the joint limits, w = −(1/2n)·Σ((q_i − q̄_i)/(q_max,i − q_min,i))²
+    /// (Siciliano et al.), largest at mid-range.
+    JointLimits,
+}
+
+impl Objective {
+    /// The wire name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Manipulability => "manipulability",
+            Objective::JointLimits => "joint_limits",
+        }
+    }
+
+    /// The default k0 of this objective (dt = 0.01 s, 300 points): 1e-5 for manipulability
+    /// (∇w ~ 1e5 mm³/rad on the seed's arm), 100 for joint limits (∇w ~ (q − q̄)/240).
+    pub fn default_k0(self) -> f64 {
+        match self {
+            Objective::Manipulability => 1e-5,
+            Objective::JointLimits => 100.0,
+        }
+    }
+}
+
+/// How ∇w is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GradientMode {
+    /// From the Jacobian's derivatives.
+    Analytic,
+    /// Central differences, step 1e-6 rad.
+    Numeric,
+}
+
+/// Parameters of the null-space method.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NullspaceParams {
+    /// What to increase.
+    pub objective: Objective,
+    /// Gain of the null-space velocity.
+    pub k0: f64,
+    /// Analytic or numeric gradient.
+    pub gradient: GradientMode,
+}
+
+impl Default for NullspaceParams {
+    fn default() -> Self {
+        Self {
+            objective: Objective::Manipulability,
+            k0: Objective::Manipulability.default_k0(),
+            gradient: GradientMode::Analytic,
+        }
+    }
+}
+
+/// Below this ratio |(I − J⁺J)∇w| / |∇w| at every point the objective cannot act.
+pub const INACTIVE_RATIO: f64 = 1e-9;
+
+/// What the null-space method adds to its run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NullspaceReport {
+    /// The objective.
+    pub objective: Objective,
+    /// False when the projected gradient vanishes along the whole path.
+    pub active: bool,
+    /// |(I − J⁺J)∇w| per point.
+    pub projected_gradient_norm: Vec<f64>,
+    /// Its statistics.
+    pub projected_gradient_stats: Stats,
+    /// |∇w| per point.
+    pub gradient_norm: Vec<f64>,
+    /// The k0 used.
+    pub k0: f64,
+}
+
+struct Gradient {
+    objective: Objective,
+    mode: GradientMode,
+}
+
+impl Secondary for Gradient {
+    fn velocity(&mut self, robot: &Robot, q: &[f64], beam: &BeamTask) -> DVector<f64> {
+        match (self.objective, self.mode) {
+            (Objective::Manipulability, GradientMode::Analytic) => {
+                let terms = robot.jacobian_terms(q);
+                task_manipulability_gradient_from(
+                    &terms,
+                    &beam.task_jacobian(&terms.jacobian()),
+                    beam,
+                )
+                .1
+            }
+            (Objective::Manipulability, GradientMode::Numeric) => {
+                robot.task_manipulability_gradient_numeric(q, beam, 1e-6)
+            }
+            (Objective::JointLimits, mode) => {
+                let limits = robot.joint_limits();
+                let n = q.len() as f64;
+                let w = |q: &[f64]| -> f64 {
+                    -q.iter()
+                        .zip(limits)
+                        .map(|(q, l)| ((q - l.mid()) / l.range()).powi(2))
+                        .sum::<f64>()
+                        / (2.0 * n)
+                };
+                match mode {
+                    GradientMode::Analytic => DVector::from_iterator(
+                        q.len(),
+                        q.iter()
+                            .zip(limits)
+                            .map(|(q, l)| -(q - l.mid()) / (n * l.range() * l.range())),
+                    ),
+                    GradientMode::Numeric => {
+                        let mut qq = q.to_vec();
+                        let h = 1e-6;
+                        DVector::from_fn(q.len(), |k, _| {
+                            qq[k] = q[k] + h;
+                            let plus = w(&qq);
+                            qq[k] = q[k] - h;
+                            let minus = w(&qq);
+                            qq[k] = q[k];
+                            (plus - minus) / (2.0 * h)
+                        })
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Runs the null-space method from `q0`; `baseline` is the closed-loop manipulability per
+/// point for the step reports.
+pub fn run(
+    problem: &Problem,
+    q0: &[f64],
+    closed_loop: &ClosedLoopParams,
+    params: &NullspaceParams,
+    baseline: Option<&[f64]>,
+    control: &mut Control,
+) -> Result<(Run, NullspaceReport), Stopped> {
+    let mut gradient = Gradient {
+        objective: params.objective,
+        mode: params.gradient,
+    };
+    let (run, trace) = track(
+        problem,
+        q0,
+        closed_loop,
+        Some((&mut gradient, params.k0)),
+        baseline,
+        control,
+    )?;
+    let largest_gradient = trace.gradient.iter().copied().fold(0.0, f64::max);
+    let largest_projected = trace.projected.iter().copied().fold(0.0, f64::max);
+    let active = largest_projected > INACTIVE_RATIO * largest_gradient.max(1.0);
+    let report = NullspaceReport {
+        objective: params.objective,
+        active,
+        projected_gradient_stats: Stats::of(&trace.projected),
+        projected_gradient_norm: trace.projected,
+        gradient_norm: trace.gradient,
+        k0: params.k0,
+    };
+    Ok((run, report))
+}

@@ -1,0 +1,86 @@
+//! The seed's open-loop differential inversion (§5.2.1), exactly: v_i = (p_i − p_{i−1})/dt,
+//! q̇ = J⁺(q_{i−1}) v_i with J⁺ = Jᵀ(JJᵀ)⁻¹ of the 5-row task Jacobian, q_i = q_{i−1} + q̇·dt.
+//! Nothing corrects the error, so the tool drifts from the path; that drift is its result.
+
+use nalgebra::DVector;
+
+use super::differential::{Damping, PseudoInverse, feed_forward};
+use super::{
+    Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped,
+};
+
+/// Integrates from `q0` (the configuration at point 0).
+pub fn run(problem: &Problem, q0: &[f64], control: &mut Control) -> Result<Run, Stopped> {
+    let (robot, path) = (problem.robot, problem.path);
+    let n = path.len();
+    let mut joints = JointPath::with_capacity(robot.dof(), n);
+    let mut per_step = PerStep::with_capacity(n, problem.geometry.is_some());
+    let mut notes = Vec::new();
+    let mut q = DVector::from_column_slice(q0);
+    let (mut reached, mut jacobian) = robot.pose_and_jacobian(q.as_slice());
+    let fallback = Damping::for_robot(robot);
+    for i in 0..n {
+        if i > 0 {
+            let beam = &path.beams[i - 1];
+            let v = feed_forward(&path.poses[i - 1], &path.poses[i], beam, path.dt);
+            let jt = beam.task_jacobian(&jacobian);
+            // The seed's undamped inverse; damping only where JJᵀ cannot be inverted at all.
+            let pinv = match PseudoInverse::new(&jt, &Damping::none()) {
+                Some(p) => p,
+                None => {
+                    notes.push(Note {
+                        index: i,
+                        code: "singular",
+                        message: "J Jᵀ is singular; damped inverse used".into(),
+                    });
+                    match PseudoInverse::new(&jt, &fallback) {
+                        Some(p) => p,
+                        None => {
+                            return Ok(Run {
+                                joints,
+                                per_step,
+                                outcome: Outcome::Diverged { index: i },
+                                notes,
+                            });
+                        }
+                    }
+                }
+            };
+            q += pinv.apply(&v) * path.dt;
+            if q.iter().any(|x| !x.is_finite()) {
+                return Ok(Run {
+                    joints,
+                    per_step,
+                    outcome: Outcome::Diverged { index: i },
+                    notes,
+                });
+            }
+            (reached, jacobian) = robot.pose_and_jacobian(q.as_slice());
+        }
+        let m = per_step.record(
+            &path.poses[i],
+            &path.beams[i],
+            q.as_slice(),
+            &reached,
+            &jacobian,
+            problem.geometry,
+        );
+        joints.push(q.as_slice());
+        control.step(&StepReport {
+            method: Method::OpenLoop,
+            index: i,
+            q: q.as_slice(),
+            position_error: m.position_error,
+            orientation_error: m.orientation_error,
+            manipulability: m.manipulability,
+            manipulability_baseline: None,
+            projected_gradient_norm: None,
+        })?;
+    }
+    Ok(Run {
+        joints,
+        per_step,
+        outcome: Outcome::Completed,
+        notes,
+    })
+}
