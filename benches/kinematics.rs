@@ -15,9 +15,7 @@ fn kinematics(c: &mut Criterion) {
     let q = [0.3, 0.8, 0.4, -0.6, -1.1, 0.7];
     let target = robot.forward(&q);
 
-    c.bench_function("forward_kinematics", |b| {
-        b.iter(|| robot.forward(black_box(&q)))
-    });
+    c.bench_function("forward_kinematics", |b| b.iter(|| robot.forward(black_box(&q))));
     c.bench_function("jacobian", |b| b.iter(|| robot.jacobian(black_box(&q))));
     c.bench_function("task_jacobian_manipulability", |b| {
         b.iter(|| task_manipulability(&task.task_jacobian(&robot.jacobian(black_box(&q)))))
@@ -32,11 +30,7 @@ fn kinematics(c: &mut Criterion) {
         b.iter(|| geometry.solve_all(&robot, black_box(&target)).unwrap())
     });
     c.bench_function("ik_one_branch_verified", |b| {
-        b.iter(|| {
-            geometry
-                .solve(&robot, black_box(&target), Configuration::default())
-                .unwrap()
-        })
+        b.iter(|| geometry.solve(&robot, black_box(&target), Configuration::default()).unwrap())
     });
 }
 

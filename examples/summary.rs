@@ -11,9 +11,7 @@ fn main() {
         ("default", SolveSpec::default_task()),
         ("nozzle 30 mm", {
             let mut s = SolveSpec::default_task();
-            s.robot = s
-                .robot
-                .with_tool(Pose::from_translation(Vector3::new(30.0, 0.0, 0.0)));
+            s.robot = s.robot.with_tool(Pose::from_translation(Vector3::new(30.0, 0.0, 0.0)));
             s
         }),
     ] {
@@ -36,13 +34,7 @@ fn main() {
             );
         }
         for w in &out.warnings {
-            println!(
-                "  warning {} {:?} {:?}: {}",
-                w.code,
-                w.method.map(|m| m.name()),
-                w.index,
-                w.message
-            );
+            println!("  warning {} {:?} {:?}: {}", w.code, w.method.map(|m| m.name()), w.index, w.message);
         }
     }
 }

@@ -13,10 +13,7 @@ pub struct FieldError {
 impl FieldError {
     /// A new error for `path`.
     pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            path: path.into(),
-            message: message.into(),
-        }
+        Self { path: path.into(), message: message.into() }
     }
 
     /// The same error under a parent path: `robot` + `dh[2].a` → `robot.dh[2].a`.

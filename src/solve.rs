@@ -12,16 +12,14 @@ use crate::path::{CuttingPath, PathSpec, PointsPerSide, Polygon, TimeScaling};
 use crate::solvers::closed_loop::{self, ClosedLoopParams};
 use crate::solvers::nullspace::{self, NullspaceParams, NullspaceReport};
 use crate::solvers::{
-    Control, Flow, JointPath, Method, Metrics, Outcome, PerStep, Problem, Run, StepReport, Stopped,
-    analytic, open_loop,
+    Control, Flow, JointPath, Method, Metrics, Outcome, PerStep, Problem, Run, StepReport, Stopped, analytic, open_loop,
 };
 
 /// The default task (DESIGN.md): a 60 × 100 mm rectangle with its top-left corner at
 /// (100, 50), cut at z = −50 from 30 mm above, 10 + 4·70 + 10 = 300 points, dt = 0.01 s.
 pub mod defaults {
     /// Polygon vertices, mm.
-    pub const POLYGON: [[f64; 2]; 4] =
-        [[100.0, 50.0], [160.0, 50.0], [160.0, -50.0], [100.0, -50.0]];
+    pub const POLYGON: [[f64; 2]; 4] = [[100.0, 50.0], [160.0, 50.0], [160.0, -50.0], [100.0, -50.0]];
     /// Cutting plane height, mm.
     pub const CUT_Z: f64 = -50.0;
     /// Start and end height above the plane, mm.
@@ -45,10 +43,7 @@ pub struct SizeLimits {
 
 impl Default for SizeLimits {
     fn default() -> Self {
-        Self {
-            max_points: 20_000,
-            max_vertices: 1_000,
-        }
+        Self { max_points: 20_000, max_vertices: 1_000 }
     }
 }
 
@@ -79,8 +74,7 @@ pub struct SolveSpec {
 impl SolveSpec {
     /// The default request: the seed's arm and the default task, all four methods.
     pub fn default_task() -> Self {
-        let polygon =
-            Polygon::new(defaults::POLYGON.to_vec(), 4).expect("default polygon is valid");
+        let polygon = Polygon::new(defaults::POLYGON.to_vec(), 4).expect("default polygon is valid");
         let path = PathSpec::new(
             polygon,
             defaults::CUT_Z,
@@ -110,27 +104,24 @@ impl SolveSpec {
         let mut errors = Vec::new();
         let c = &self.closed_loop;
         let kdt = c.gain * self.path.dt;
-        if !c.gain.is_finite() || !(kdt > 0.0 && kdt < 2.0) {
+        if !(c.gain.is_finite() && kdt > 0.0 && kdt < 2.0) {
             errors.push(FieldError::new(
                 "closed_loop.gain",
-                format!("gain·dt must lie in (0, 2) for the error to contract; gain = {} 1/s with dt = {} s gives {kdt}", c.gain, self.path.dt),
+                format!(
+                    "gain·dt must lie in (0, 2) for the error to contract; gain = {} 1/s with dt = {} s gives {kdt}",
+                    c.gain, self.path.dt
+                ),
             ));
         }
         if !c.tolerance.is_finite() || !(1e-15..=1.0).contains(&c.tolerance) {
-            errors.push(FieldError::new(
-                "closed_loop.tolerance",
-                "must be in [1e-15, 1] (mm and rad)",
-            ));
+            errors.push(FieldError::new("closed_loop.tolerance", "must be in [1e-15, 1] (mm and rad)"));
         }
         if c.max_iterations > 100 {
             errors.push(FieldError::new("closed_loop.max_iterations", "at most 100"));
         }
         let k0 = self.nullspace.k0;
         if !k0.is_finite() || !(0.0..=1e6).contains(&k0) {
-            errors.push(FieldError::new(
-                "nullspace.k0",
-                "must be a finite number in [0, 1e6]",
-            ));
+            errors.push(FieldError::new("nullspace.k0", "must be a finite number in [0, 1e6]"));
         }
         if self.methods.is_empty() {
             errors.push(FieldError::new("methods", "name at least one method"));
@@ -139,29 +130,17 @@ impl SolveSpec {
             if q.len() != self.robot.dof() {
                 errors.push(FieldError::new(
                     "initial_q",
-                    format!(
-                        "expected {} joint values, got {}",
-                        self.robot.dof(),
-                        q.len()
-                    ),
+                    format!("expected {} joint values, got {}", self.robot.dof(), q.len()),
                 ));
             } else if let Some(i) = q.iter().position(|v| !v.is_finite()) {
-                errors.push(FieldError::new(
-                    format!("initial_q[{i}]"),
-                    "must be a finite number",
-                ));
+                errors.push(FieldError::new(format!("initial_q[{i}]"), "must be a finite number"));
             }
         }
-        for (name, v) in [
-            ("elbow", self.thresholds.elbow),
-            ("shoulder", self.thresholds.shoulder),
-            ("wrist", self.thresholds.wrist),
-        ] {
+        for (name, v) in
+            [("elbow", self.thresholds.elbow), ("shoulder", self.thresholds.shoulder), ("wrist", self.thresholds.wrist)]
+        {
             if !v.is_finite() || v < 0.0 {
-                errors.push(FieldError::new(
-                    format!("singularity_thresholds.{name}"),
-                    "must be a finite number ≥ 0",
-                ));
+                errors.push(FieldError::new(format!("singularity_thresholds.{name}"), "must be a finite number ≥ 0"));
             }
         }
         errors
@@ -280,22 +259,22 @@ pub fn solve(
     let mut warnings = Vec::new();
     let geometry = ArmGeometry::of(robot);
     let mut methods = spec.methods.clone();
-    if let Err(unsupported) = &geometry {
-        if methods.contains(&Method::Analytic) {
-            if spec.methods_explicit {
-                return Err(SolveError::Invalid(vec![FieldError::new(
-                    "methods",
-                    format!("analytic is not available for this robot: {unsupported}"),
-                )]));
-            }
-            methods.retain(|m| *m != Method::Analytic);
-            warnings.push(Warning {
-                code: "analytic_unavailable",
-                method: Some(Method::Analytic),
-                index: None,
-                message: unsupported.to_string(),
-            });
+    if let Err(unsupported) = &geometry
+        && methods.contains(&Method::Analytic)
+    {
+        if spec.methods_explicit {
+            return Err(SolveError::Invalid(vec![FieldError::new(
+                "methods",
+                format!("analytic is not available for this robot: {unsupported}"),
+            )]));
         }
+        methods.retain(|m| *m != Method::Analytic);
+        warnings.push(Warning {
+            code: "analytic_unavailable",
+            method: Some(Method::Analytic),
+            index: None,
+            message: unsupported.to_string(),
+        });
     }
     let geometry = geometry.ok();
     let path = spec.path.build();
@@ -320,17 +299,12 @@ pub fn solve(
     }
     control.check_deadline()?;
 
-    let problem = Problem {
-        robot,
-        geometry: geometry.as_ref(),
-        path: &path,
-    };
+    let problem = Problem { robot, geometry: geometry.as_ref(), path: &path };
     let initial_q = initial_configuration(spec, &problem)?;
 
     let mut results: Vec<MethodResult> = Vec::new();
     let mut baseline: Option<MethodResult> = None;
-    let needs_closed_loop =
-        methods.contains(&Method::ClosedLoop) || methods.contains(&Method::Nullspace);
+    let needs_closed_loop = methods.contains(&Method::ClosedLoop) || methods.contains(&Method::Nullspace);
     for method in Method::ALL {
         if !(methods.contains(&method) || (method == Method::ClosedLoop && needs_closed_loop)) {
             continue;
@@ -339,45 +313,20 @@ pub fn solve(
         let before = control.callback_time();
         let (run, report) = match method {
             Method::Analytic => {
-                let g = geometry
-                    .as_ref()
-                    .expect("analytic only runs for the family");
-                (
-                    analytic::run(&problem, g, spec.configuration, &mut control)?,
-                    None,
-                )
+                let g = geometry.as_ref().expect("analytic only runs for the family");
+                (analytic::run(&problem, g, spec.configuration, &mut control)?, None)
             }
             Method::OpenLoop => (open_loop::run(&problem, &initial_q, &mut control)?, None),
-            Method::ClosedLoop => (
-                closed_loop::run(&problem, &initial_q, &spec.closed_loop, &mut control)?,
-                None,
-            ),
+            Method::ClosedLoop => (closed_loop::run(&problem, &initial_q, &spec.closed_loop, &mut control)?, None),
             Method::Nullspace => {
-                let base = baseline
-                    .as_ref()
-                    .map(|b| b.per_step.manipulability.as_slice());
-                let (run, report) = nullspace::run(
-                    &problem,
-                    &initial_q,
-                    &spec.closed_loop,
-                    &spec.nullspace,
-                    base,
-                    &mut control,
-                )?;
+                let base = baseline.as_ref().map(|b| b.per_step.manipulability.as_slice());
+                let (run, report) =
+                    nullspace::run(&problem, &initial_q, &spec.closed_loop, &spec.nullspace, base, &mut control)?;
                 (run, Some(report))
             }
         };
-        let elapsed = started
-            .elapsed()
-            .saturating_sub(control.callback_time() - before);
-        let result = finish(
-            method,
-            run,
-            report,
-            elapsed,
-            &spec.thresholds,
-            &mut warnings,
-        );
+        let elapsed = started.elapsed().saturating_sub(control.callback_time() - before);
+        let result = finish(method, run, report, elapsed, &spec.thresholds, &mut warnings);
         if method == Method::ClosedLoop {
             if methods.contains(&Method::ClosedLoop) {
                 results.push(result.clone());
@@ -387,17 +336,13 @@ pub fn solve(
             results.push(result);
         }
     }
-    if let (Some(ns), Some(base)) = (
-        results.iter_mut().find(|r| r.method == Method::Nullspace),
-        &baseline,
-    ) {
-        let (m_ns, m_cl) = (
-            ns.metrics.manipulability.mean,
-            base.metrics.manipulability.mean,
-        );
+    if let (Some(ns), Some(base)) = (results.iter_mut().find(|r| r.method == Method::Nullspace), &baseline) {
+        let (m_ns, m_cl) = (ns.metrics.manipulability.mean, base.metrics.manipulability.mean);
         ns.manipulability_gain = Some(if m_cl > 0.0 { m_ns / m_cl - 1.0 } else { 0.0 });
-        if let Some(report) = &ns.nullspace {
-            if !report.active {
+        if let Some(report) = &ns.nullspace
+            && !report.active
+        {
+            {
                 warnings.push(Warning {
                     code: "nullspace_inactive",
                     method: Some(Method::Nullspace),
@@ -413,20 +358,10 @@ pub fn solve(
         }
     }
     let comparison = match results.iter().find(|r| r.method == Method::Analytic) {
-        Some(a) => results
-            .iter()
-            .filter(|r| r.method != Method::Analytic)
-            .map(|r| deviation(r, a))
-            .collect(),
+        Some(a) => results.iter().filter(|r| r.method != Method::Analytic).map(|r| deviation(r, a)).collect(),
         None => Vec::new(),
     };
-    Ok(SolveOutcome {
-        path,
-        results,
-        warnings,
-        comparison,
-        initial_q,
-    })
+    Ok(SolveOutcome { path, results, warnings, comparison, initial_q })
 }
 
 /// The configuration at point 0 that the differential methods start from: the closed form in
@@ -435,17 +370,17 @@ pub fn solve(
 fn initial_configuration(spec: &SolveSpec, problem: &Problem) -> Result<Vec<f64>, SolveError> {
     let (robot, path) = (problem.robot, problem.path);
     let (first, beam) = (&path.poses[0], &path.beams[0]);
-    if let Some(g) = problem.geometry {
-        if spec.initial_q.is_none() {
-            let s = g.solve(robot, first, spec.configuration).map_err(|e| {
-                SolveError::Unreachable(vec![UnreachablePoint {
-                    index: 0,
-                    position: first.translation.into(),
-                    reason: e.to_string(),
-                }])
-            })?;
-            return Ok(s.q.to_vec());
-        }
+    if let Some(g) = problem.geometry
+        && spec.initial_q.is_none()
+    {
+        let s = g.solve(robot, first, spec.configuration).map_err(|e| {
+            SolveError::Unreachable(vec![UnreachablePoint {
+                index: 0,
+                position: first.translation.into(),
+                reason: e.to_string(),
+            }])
+        })?;
+        return Ok(s.q.to_vec());
     }
     let mut starts: Vec<Vec<f64>> = Vec::new();
     if let Some(q) = &spec.initial_q {
@@ -454,11 +389,7 @@ fn initial_configuration(spec: &SolveSpec, problem: &Problem) -> Result<Vec<f64>
     starts.push(robot.joint_limits().iter().map(|l| l.mid()).collect());
     starts.push(vec![0.0; robot.dof()]);
     for k in 1..=6 {
-        starts.push(
-            (0..robot.dof())
-                .map(|j| wrap_to_pi(0.7 * k as f64 + 1.3 * j as f64))
-                .collect(),
-        );
+        starts.push((0..robot.dof()).map(|j| wrap_to_pi(0.7 * k as f64 + 1.3 * j as f64)).collect());
     }
     for start in starts {
         let (q, ok) = closed_loop::solve_pose(robot, first, beam, &start, 1e-12, 200);
@@ -509,9 +440,7 @@ fn finish(
             code: "diverged",
             method: Some(method),
             index: Some(index),
-            message: format!(
-                "the method stopped at point {index}; results cover points 0..{index}"
-            ),
+            message: format!("the method stopped at point {index}; results cover points 0..{index}"),
         });
     }
     if let Some(s) = &run.per_step.singularity {
@@ -520,8 +449,10 @@ fn finish(
             ("shoulder", &s.shoulder, thresholds.shoulder),
             ("wrist", &s.wrist, thresholds.wrist),
         ] {
-            if let Some((i, v)) = series.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)) {
-                if *v < threshold {
+            if let Some((i, v)) = series.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1))
+                && *v < threshold
+            {
+                {
                     warnings.push(Warning {
                         code: "singularity",
                         method: Some(method),
@@ -555,13 +486,5 @@ fn deviation(r: &MethodResult, analytic: &MethodResult) -> Deviation {
             count += 1;
         }
     }
-    Deviation {
-        method: r.method,
-        max,
-        rms: if count > 0 {
-            (sq / count as f64).sqrt()
-        } else {
-            0.0
-        },
-    }
+    Deviation { method: r.method, max, rms: if count > 0 { (sq / count as f64).sqrt() } else { 0.0 } }
 }

@@ -15,21 +15,15 @@ use proptest::prelude::*;
 use serde_json::Value;
 
 fn fixture_cases() -> Vec<Value> {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/reference_fk_jacobian.json"
-    ))
-    .unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/reference_fk_jacobian.json"))
+            .unwrap();
     let v: Value = serde_json::from_str(&text).unwrap();
     v["cases"].as_array().unwrap().clone()
 }
 
 fn as_vec(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
 }
 
 #[test]
@@ -44,42 +38,22 @@ fn forward_kinematics_jacobian_and_manipulability_match_robotics_toolbox() {
         for r in 0..4 {
             let want = as_vec(&case["pose"][r]);
             for c in 0..4 {
-                assert!(
-                    (pose[r][c] - want[c]).abs() <= 1e-9,
-                    "case {n} pose[{r}][{c}]: {} vs {}",
-                    pose[r][c],
-                    want[c]
-                );
+                assert!((pose[r][c] - want[c]).abs() <= 1e-9, "case {n} pose[{r}][{c}]: {} vs {}", pose[r][c], want[c]);
             }
         }
         let j = robot.jacobian(&q);
         for r in 0..6 {
             let want = as_vec(&case["jacobian"][r]);
             for c in 0..6 {
-                assert!(
-                    (j[(r, c)] - want[c]).abs() <= 1e-9,
-                    "case {n} J[{r}][{c}]: {} vs {}",
-                    j[(r, c)],
-                    want[c]
-                );
+                assert!((j[(r, c)] - want[c]).abs() <= 1e-9, "case {n} J[{r}][{c}]: {} vs {}", j[(r, c)], want[c]);
             }
         }
         // Manipulability is ~1e5 mm³: 1e-9 relative (an absolute 1e-9 would ask for 1e-15
         // relative agreement between two different determinant routines).
         let full = case["manipulability_6x6"].as_f64().unwrap();
         let five = case["manipulability_5x6"].as_f64().unwrap();
-        assert_relative_eq!(
-            full_manipulability(&j),
-            full,
-            max_relative = 1e-9,
-            epsilon = 1e-9
-        );
-        assert_relative_eq!(
-            task_manipulability(&task.task_jacobian(&j)),
-            five,
-            max_relative = 1e-9,
-            epsilon = 1e-9
-        );
+        assert_relative_eq!(full_manipulability(&j), full, max_relative = 1e-9, epsilon = 1e-9);
+        assert_relative_eq!(task_manipulability(&task.task_jacobian(&j)), five, max_relative = 1e-9, epsilon = 1e-9);
     }
 }
 
@@ -87,16 +61,10 @@ fn forward_kinematics_jacobian_and_manipulability_match_robotics_toolbox() {
 fn fixture_copy_matches_shared_when_present() {
     // The repo carries a copy so a clone is self-contained; when shared/ sits beside it (the
     // developers' machines and CI), the copy must not have drifted.
-    let shared = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/fixtures/reference_fk_jacobian.json"
-    );
+    let shared = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures/reference_fk_jacobian.json");
     if let Ok(original) = std::fs::read(shared) {
-        let copy = std::fs::read(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/fixtures/reference_fk_jacobian.json"
-        ))
-        .unwrap();
+        let copy =
+            std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/reference_fk_jacobian.json")).unwrap();
         assert_eq!(original, copy);
     }
 }
@@ -127,24 +95,14 @@ fn check_round_trip(robot: &Robot, q: &[f64; 6]) -> Result<(), TestCaseError> {
     prop_assert_eq!(sols.len(), 8);
     for s in &sols {
         let reached = robot.forward(&s.q);
+        prop_assert!((reached.translation - target.translation).norm() <= 1e-9, "{:?}", s);
         prop_assert!(
-            (reached.translation - target.translation).norm() <= 1e-9,
-            "{:?}",
-            s
-        );
-        prop_assert!(
-            laserkin::kinematics::pose::rotation_angle(
-                &(target.rotation.transpose() * reached.rotation)
-            ) <= 1e-9
+            laserkin::kinematics::pose::rotation_angle(&(target.rotation.transpose() * reached.rotation)) <= 1e-9
         );
         prop_assert!(s.position_error <= 1e-9 && s.orientation_error <= 1e-9);
         prop_assert!(!s.degenerate.any());
     }
-    prop_assert!(
-        sols.iter().any(|s| same_modulo_turns(&s.q, q, 1e-7)),
-        "original q not among the branches: {:?}",
-        q
-    );
+    prop_assert!(sols.iter().any(|s| same_modulo_turns(&s.q, q, 1e-7)), "original q not among the branches: {:?}", q);
     // The 8 branches are 8 different configurations.
     for (i, a) in sols.iter().enumerate() {
         for b in &sols[i + 1..] {
@@ -246,33 +204,19 @@ fn seed_task_null_space_is_q6_alone_and_manipulability_does_not_depend_on_it() {
     let robot = Robot::seed_arm();
     let g = ArmGeometry::of(&robot).unwrap();
     let task = BeamTask::vertical();
-    for (x, y) in [
-        (100.0, 50.0),
-        (160.0, 50.0),
-        (160.0, -50.0),
-        (100.0, -50.0),
-        (130.0, 0.0),
-    ] {
+    for (x, y) in [(100.0, 50.0), (160.0, 50.0), (160.0, -50.0), (100.0, -50.0), (130.0, 0.0)] {
         for z in [-50.0, -20.0] {
             let target = Pose::new(rot_x(PI), Vector3::new(x, y, z));
             let s = g.solve(&robot, &target, Configuration::default()).unwrap();
             let jt = task.task_jacobian(&robot.jacobian(&s.q));
             // Zero up to the rounding of p_e − o_5 = d6·z6 (≈1e-14 mm).
             for r in 0..5 {
-                assert!(
-                    jt[(r, 5)].abs() <= 1e-12,
-                    "row {r} of column 6 at ({x}, {y}, {z}): {}",
-                    jt[(r, 5)]
-                );
+                assert!(jt[(r, 5)].abs() <= 1e-12, "row {r} of column 6 at ({x}, {y}, {z}): {}", jt[(r, 5)]);
             }
             let (w, grad) = robot.task_manipulability_gradient(&s.q, &task);
             assert!(w > 1.0);
             // The null-space basis is e6; the projected gradient is its 6th component.
-            assert!(
-                grad[5].abs() <= 1e-9 * grad.amax().max(1.0),
-                "∂w/∂q6 = {}",
-                grad[5]
-            );
+            assert!(grad[5].abs() <= 1e-9 * grad.amax().max(1.0), "∂w/∂q6 = {}", grad[5]);
             let numeric = robot.task_manipulability_gradient_numeric(&s.q, &task, 1e-5);
             assert!(numeric[5].abs() <= 1e-6, "numeric ∂w/∂q6 = {}", numeric[5]);
             assert!(grad.rows(0, 5).amax() > 1.0, "the other components act");
@@ -281,13 +225,7 @@ fn seed_task_null_space_is_q6_alone_and_manipulability_does_not_depend_on_it() {
     // With the 30 mm nozzle offset the 6th column is no longer zero: the redundancy is real.
     let robot = Robot::seed_arm().with_tool(Pose::from_translation(Vector3::new(30.0, 0.0, 0.0)));
     let g = ArmGeometry::of(&robot).unwrap();
-    let s = g
-        .solve(
-            &robot,
-            &Pose::new(rot_x(PI), Vector3::new(100.0, 50.0, -50.0)),
-            Configuration::default(),
-        )
-        .unwrap();
+    let s = g.solve(&robot, &Pose::new(rot_x(PI), Vector3::new(100.0, 50.0, -50.0)), Configuration::default()).unwrap();
     let jt = task.task_jacobian(&robot.jacobian(&s.q));
     assert!(jt.column(5).norm() > 1.0);
 }
@@ -297,20 +235,14 @@ fn unreachable_and_unsupported_are_typed() {
     let robot = Robot::seed_arm();
     let g = ArmGeometry::of(&robot).unwrap();
     let far = Pose::new(rot_x(PI), Vector3::new(400.0, 0.0, 0.0));
-    assert!(matches!(
-        g.solve_all(&robot, &far),
-        Err(Unreachable::TooFar { .. })
-    ));
+    assert!(matches!(g.solve_all(&robot, &far), Err(Unreachable::TooFar { .. })));
     // a2 = d4 = 100: the core is a point; a wrist centre at the shoulder is reachable (folded).
     let mut links = laserkin::kinematics::dh::seed_dh();
     links[3] = DhLink::new(links[3].alpha, 0.0, 40.0, 0.0);
     let short = Robot::new(links, Pose::identity(), Pose::identity(), None).unwrap();
     let gs = ArmGeometry::of(&short).unwrap();
     let near = Pose::new(rot_x(PI), Vector3::new(10.0, 0.0, -50.0)); // wrist centre 10 mm from shoulder
-    assert!(matches!(
-        gs.solve_all(&short, &near),
-        Err(Unreachable::TooClose { .. })
-    ));
+    assert!(matches!(gs.solve_all(&short, &near), Err(Unreachable::TooClose { .. })));
 
     let mut links = laserkin::kinematics::dh::seed_dh();
     links[2] = DhLink::new(links[2].alpha, 5.0, 0.0, 0.0);
@@ -318,10 +250,7 @@ fn unreachable_and_unsupported_are_typed() {
     let e = ArmGeometry::of(&other).unwrap_err();
     assert!(e.reason.contains("dh[2].a"), "{}", e.reason);
     let seven = Robot::new(
-        laserkin::kinematics::dh::seed_dh()
-            .into_iter()
-            .chain([DhLink::new(0.0, 1.0, 0.0, 0.0)])
-            .collect(),
+        laserkin::kinematics::dh::seed_dh().into_iter().chain([DhLink::new(0.0, 1.0, 0.0, 0.0)]).collect(),
         Pose::identity(),
         Pose::identity(),
         None,
@@ -335,8 +264,8 @@ fn degenerate_poses_return_valid_flagged_representatives() {
     let robot = Robot::seed_arm();
     let g = ArmGeometry::of(&robot).unwrap();
     let cases: [([f64; 6], &str); 3] = [
-        ([0.3, 0.5, 0.4, 0.2, 0.0, -0.3], "wrist"),      // θ5 = 0
-        ([0.3, 0.5, PI / 2.0, 0.2, 0.9, -0.3], "elbow"), // outstretched
+        ([0.3, 0.5, 0.4, 0.2, 0.0, -0.3], "wrist"),          // θ5 = 0
+        ([0.3, 0.5, PI / 2.0, 0.2, 0.9, -0.3], "elbow"),     // outstretched
         ([0.3, 0.75 * PI, 0.0, 0.2, 0.9, -0.3], "shoulder"), // a2 cos θ2 + d4 sin(θ2 + θ3) = 0
     ];
     for (q, which) in cases {
@@ -344,10 +273,7 @@ fn degenerate_poses_return_valid_flagged_representatives() {
         let sols = g.solve_all(&robot, &target).unwrap();
         assert_eq!(sols.len(), 8);
         for s in &sols {
-            assert!(
-                s.position_error <= 1e-9 && s.orientation_error <= 1e-7,
-                "{which}: {s:?}"
-            );
+            assert!(s.position_error <= 1e-9 && s.orientation_error <= 1e-7, "{which}: {s:?}");
         }
         let flagged = sols
             .iter()
@@ -367,8 +293,7 @@ fn degenerate_poses_return_valid_flagged_representatives() {
         // then one of a continuum, not necessarily returned.
         if which != "shoulder" {
             assert!(
-                sols.iter()
-                    .any(|s| same_modulo_turns(&s.q[..3], &q[..3], 1e-6)),
+                sols.iter().any(|s| same_modulo_turns(&s.q[..3], &q[..3], 1e-6)),
                 "{which}: q's arm branch missing"
             );
         }
@@ -381,9 +306,7 @@ fn singularity_measures_match_the_geometry() {
     let g = ArmGeometry::of(&robot).unwrap();
     let mut rng_state = 12345u64;
     let mut next = || {
-        rng_state = rng_state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        rng_state = rng_state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((rng_state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 * PI - PI
     };
     for _ in 0..200 {
@@ -396,10 +319,7 @@ fn singularity_measures_match_the_geometry() {
         assert_relative_eq!(m.elbow, upper.cross(&fore).norm(), epsilon = 1e-12);
         assert_relative_eq!(m.shoulder, pw.x.hypot(pw.y), epsilon = 1e-10);
         // Wrist: z3, z4, z5 coplanar ⇔ |z3 × z5| = |sin θ5|.
-        let (z3, z5) = (
-            f[3].rotation.column(2).into_owned(),
-            f[5].rotation.column(2).into_owned(),
-        );
+        let (z3, z5) = (f[3].rotation.column(2).into_owned(), f[5].rotation.column(2).into_owned());
         assert_relative_eq!(m.wrist, z3.cross(&z5).norm(), epsilon = 1e-12);
     }
 }

@@ -29,10 +29,7 @@ pub fn unwrap_configuration(q: &mut [f64], reference: &[f64]) {
 /// The largest per-joint difference between `a` and `b` once each difference is wrapped:
 /// the joint-space distance that ignores whole turns.
 pub fn wrapped_distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| wrap_to_pi(x - y).abs())
-        .fold(0.0, f64::max)
+    a.iter().zip(b).map(|(x, y)| wrap_to_pi(x - y).abs()).fold(0.0, f64::max)
 }
 
 /// Index of the configuration in `candidates` nearest `reference` by [`wrapped_distance`];

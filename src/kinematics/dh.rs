@@ -31,24 +31,14 @@ impl DhLink {
         let mut sin_alpha = sin_alpha;
         // cos(π/2) is 6e-17 in floating point: snap the exact quarter turns so that a table
         // written as ±π/2 gives exactly the matrices of seed §2.
-        for (k, (s, c)) in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)]
-            .into_iter()
-            .enumerate()
-        {
+        for (k, (s, c)) in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)].into_iter().enumerate() {
             let quarter = k as f64 * FRAC_PI_2;
             if (alpha - quarter).abs() < 1e-15 || (alpha - quarter + 2.0 * PI).abs() < 1e-15 {
                 sin_alpha = s;
                 cos_alpha = c;
             }
         }
-        Self {
-            alpha,
-            a,
-            d,
-            offset,
-            sin_alpha,
-            cos_alpha,
-        }
+        Self { alpha, a, d, offset, sin_alpha, cos_alpha }
     }
 
     /// `parent · A(q)`: the frame after this joint given the frame before it. The same product
@@ -74,13 +64,7 @@ impl DhLink {
         let y2 = y1 * ca + z * sa;
         let z2 = z * ca - y1 * sa;
         let step = x1 * self.a + z * self.d;
-        (
-            Pose {
-                rotation: Matrix3::from_columns(&[x1, y2, z2]),
-                translation: parent.translation + step,
-            },
-            step,
-        )
+        (Pose { rotation: Matrix3::from_columns(&[x1, y2, z2]), translation: parent.translation + step }, step)
     }
 
     /// The link transform A(q) from frame i−1 to frame i (seed §2).
@@ -131,10 +115,7 @@ pub struct ModelError {
 
 impl ModelError {
     fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            path: path.into(),
-            message: message.into(),
-        }
+        Self { path: path.into(), message: message.into() }
     }
 }
 
@@ -169,24 +150,13 @@ impl Robot {
         if links.len() > MAX_JOINTS {
             return Err(ModelError::new(
                 "dh",
-                format!(
-                    "at most {MAX_JOINTS} joints are supported, got {}",
-                    links.len()
-                ),
+                format!("at most {MAX_JOINTS} joints are supported, got {}", links.len()),
             ));
         }
         for (i, l) in links.iter().enumerate() {
-            for (name, v) in [
-                ("alpha", l.alpha),
-                ("a", l.a),
-                ("d", l.d),
-                ("offset", l.offset),
-            ] {
+            for (name, v) in [("alpha", l.alpha), ("a", l.a), ("d", l.d), ("offset", l.offset)] {
                 if !v.is_finite() {
-                    return Err(ModelError::new(
-                        format!("dh[{i}].{name}"),
-                        "must be a finite number",
-                    ));
+                    return Err(ModelError::new(format!("dh[{i}].{name}"), "must be a finite number"));
                 }
                 if v.abs() > 1e6 {
                     return Err(ModelError::new(
@@ -198,37 +168,21 @@ impl Robot {
         }
         for (name, pose) in [("base", &base), ("tool", &tool)] {
             if pose.translation.amax() > 1e6 {
-                return Err(ModelError::new(
-                    name,
-                    "translation magnitude above 1e6 mm is not a plausible arm",
-                ));
+                return Err(ModelError::new(name, "translation magnitude above 1e6 mm is not a plausible arm"));
             }
         }
         let joint_limits = match joint_limits {
-            None => vec![
-                JointLimit {
-                    lower: -PI,
-                    upper: PI
-                };
-                links.len()
-            ],
+            None => vec![JointLimit { lower: -PI, upper: PI }; links.len()],
             Some(limits) => {
                 if limits.len() != links.len() {
                     return Err(ModelError::new(
                         "joint_limits",
-                        format!(
-                            "expected one [lower, upper] pair per joint ({}), got {}",
-                            links.len(),
-                            limits.len()
-                        ),
+                        format!("expected one [lower, upper] pair per joint ({}), got {}", links.len(), limits.len()),
                     ));
                 }
                 for (i, l) in limits.iter().enumerate() {
                     if !l.lower.is_finite() || !l.upper.is_finite() {
-                        return Err(ModelError::new(
-                            format!("joint_limits[{i}]"),
-                            "limits must be finite numbers",
-                        ));
+                        return Err(ModelError::new(format!("joint_limits[{i}]"), "limits must be finite numbers"));
                     }
                     if l.lower >= l.upper {
                         return Err(ModelError::new(
@@ -246,19 +200,13 @@ impl Robot {
                 limits
             }
         };
-        Ok(Self {
-            links,
-            base,
-            tool,
-            joint_limits,
-        })
+        Ok(Self { links, base, tool, joint_limits })
     }
 
     /// The seed's 6-DOF anthropomorphic arm (seed §2, DESIGN.md): no offsets, base and tool at
     /// identity, ±π on every joint.
     pub fn seed_arm() -> Self {
-        Self::new(seed_dh(), Pose::identity(), Pose::identity(), None)
-            .expect("the seed arm is valid")
+        Self::new(seed_dh(), Pose::identity(), Pose::identity(), None).expect("the seed arm is valid")
     }
 
     /// The same arm with another tool transform (e.g. a nozzle offset).
@@ -290,18 +238,11 @@ impl Robot {
     }
     /// Whether every joint lies within its limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
-        q.iter()
-            .zip(&self.joint_limits)
-            .all(|(q, l)| l.contains(*q))
+        q.iter().zip(&self.joint_limits).all(|(q, l)| l.contains(*q))
     }
     /// Indices of joints outside their limits.
     pub fn joints_out_of_limits(&self, q: &[f64]) -> Vec<usize> {
-        q.iter()
-            .zip(&self.joint_limits)
-            .enumerate()
-            .filter(|(_, (q, l))| !l.contains(**q))
-            .map(|(i, _)| i)
-            .collect()
+        q.iter().zip(&self.joint_limits).enumerate().filter(|(_, (q, l))| !l.contains(**q)).map(|(i, _)| i).collect()
     }
 }
 
@@ -337,14 +278,9 @@ mod tests {
 
     #[test]
     fn apply_equals_compose_with_transform() {
-        let parent = Pose::new(
-            super::super::pose::rot_z(0.3) * super::super::pose::rot_x(1.2),
-            Vector3::new(1.0, 2.0, 3.0),
-        );
-        for link in seed_dh()
-            .into_iter()
-            .chain([DhLink::new(0.37, 12.0, -4.0, 0.2)])
-        {
+        let parent =
+            Pose::new(super::super::pose::rot_z(0.3) * super::super::pose::rot_x(1.2), Vector3::new(1.0, 2.0, 3.0));
+        for link in seed_dh().into_iter().chain([DhLink::new(0.37, 12.0, -4.0, 0.2)]) {
             let a = link.apply(&parent, 0.81);
             let b = parent.compose(&link.transform(0.81));
             assert!((a.rotation - b.rotation).amax() < 1e-15);
@@ -359,30 +295,13 @@ mod tests {
         let e = Robot::new(links, Pose::identity(), Pose::identity(), None).unwrap_err();
         assert_eq!(e.path, "dh[2].alpha");
 
-        let limits = vec![
-            JointLimit {
-                lower: -1.0,
-                upper: 1.0
-            };
-            5
-        ];
-        let e =
-            Robot::new(seed_dh(), Pose::identity(), Pose::identity(), Some(limits)).unwrap_err();
+        let limits = vec![JointLimit { lower: -1.0, upper: 1.0 }; 5];
+        let e = Robot::new(seed_dh(), Pose::identity(), Pose::identity(), Some(limits)).unwrap_err();
         assert_eq!(e.path, "joint_limits");
 
-        let mut limits = vec![
-            JointLimit {
-                lower: -1.0,
-                upper: 1.0
-            };
-            6
-        ];
-        limits[3] = JointLimit {
-            lower: 1.0,
-            upper: -1.0,
-        };
-        let e =
-            Robot::new(seed_dh(), Pose::identity(), Pose::identity(), Some(limits)).unwrap_err();
+        let mut limits = vec![JointLimit { lower: -1.0, upper: 1.0 }; 6];
+        limits[3] = JointLimit { lower: 1.0, upper: -1.0 };
+        let e = Robot::new(seed_dh(), Pose::identity(), Pose::identity(), Some(limits)).unwrap_err();
         assert_eq!(e.path, "joint_limits[3]");
 
         let e = Robot::new(vec![], Pose::identity(), Pose::identity(), None).unwrap_err();
@@ -393,9 +312,6 @@ mod tests {
     fn limits_membership() {
         let r = Robot::seed_arm();
         assert!(r.joints_out_of_limits(&[0.0; 6]).is_empty());
-        assert_eq!(
-            r.joints_out_of_limits(&[0.0, 4.0, 0.0, 0.0, -4.0, 0.0]),
-            vec![1, 4]
-        );
+        assert_eq!(r.joints_out_of_limits(&[0.0, 4.0, 0.0, 0.0, -4.0, 0.0]), vec![1, 4]);
     }
 }

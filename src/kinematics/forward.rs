@@ -10,11 +10,7 @@ impl Robot {
     /// When `q.len() != self.dof()`; callers validate lengths at the boundary.
     #[inline]
     pub fn forward(&self, q: &[f64]) -> Pose {
-        assert_eq!(
-            q.len(),
-            self.dof(),
-            "joint vector length must equal the number of joints"
-        );
+        assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
         let mut t = *self.base();
         for (link, &qi) in self.links().iter().zip(q) {
             t = link.apply(&t, qi);
@@ -25,11 +21,7 @@ impl Robot {
     /// Every frame in the world: frame 0 (the base), frames 1..n after each joint, then the
     /// tool frame — `dof() + 2` poses.
     pub fn frames(&self, q: &[f64]) -> Vec<Pose> {
-        assert_eq!(
-            q.len(),
-            self.dof(),
-            "joint vector length must equal the number of joints"
-        );
+        assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
         let mut frames = Vec::with_capacity(self.dof() + 2);
         let mut t = *self.base();
         frames.push(t);
@@ -56,18 +48,10 @@ mod tests {
         // further along z5 = z3.
         let r = Robot::seed_arm();
         let t = r.forward(&[0.0; 6]);
-        assert_relative_eq!(
-            t.translation,
-            Vector3::new(100.0, 0.0, -150.0),
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(t.translation, Vector3::new(100.0, 0.0, -150.0), epsilon = 1e-12);
         let frames = r.frames(&[0.0; 6]);
         assert_eq!(frames.len(), 8);
-        assert_relative_eq!(
-            frames[4].translation,
-            Vector3::new(100.0, 0.0, -100.0),
-            epsilon = 1e-12
-        );
+        assert_relative_eq!(frames[4].translation, Vector3::new(100.0, 0.0, -100.0), epsilon = 1e-12);
         assert_eq!(frames[7], t);
     }
 

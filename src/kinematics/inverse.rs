@@ -60,11 +60,7 @@ pub struct Configuration {
 impl Default for Configuration {
     /// The seed's configuration: shoulder front, elbow up, q5 in (−π, 0) (§5.1.3).
     fn default() -> Self {
-        Self {
-            shoulder: Shoulder::Front,
-            elbow: Elbow::Up,
-            wrist: Wrist::Negative,
-        }
+        Self { shoulder: Shoulder::Front, elbow: Elbow::Up, wrist: Wrist::Negative }
     }
 }
 
@@ -76,11 +72,7 @@ impl Configuration {
         for shoulder in [Shoulder::Front, Shoulder::Back] {
             for elbow in [Elbow::Up, Elbow::Down] {
                 for wrist in [Wrist::Positive, Wrist::Negative] {
-                    out[i] = Configuration {
-                        shoulder,
-                        elbow,
-                        wrist,
-                    };
+                    out[i] = Configuration { shoulder, elbow, wrist };
                     i += 1;
                 }
             }
@@ -147,9 +139,7 @@ pub enum Unreachable {
         limit: f64,
     },
     /// The wrist centre is closer to the shoulder than ||a2| − |d4||.
-    #[error(
-        "wrist centre {distance:.6} mm from the shoulder, inside the unreachable core {limit:.6} mm"
-    )]
+    #[error("wrist centre {distance:.6} mm from the shoulder, inside the unreachable core {limit:.6} mm")]
     TooClose {
         /// Shoulder–wrist distance, mm.
         distance: f64,
@@ -183,37 +173,25 @@ impl ArmGeometry {
     pub fn of(robot: &Robot) -> Result<Self, UnsupportedGeometry> {
         let links = robot.links();
         if links.len() != 6 {
-            return Err(UnsupportedGeometry {
-                reason: format!("the arm has {} joints, not 6", links.len()),
-            });
+            return Err(UnsupportedGeometry { reason: format!("the arm has {} joints, not 6", links.len()) });
         }
         let alphas = [FRAC_PI_2, 0.0, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.0];
         for (i, (l, want)) in links.iter().zip(alphas).enumerate() {
             if wrap_to_pi(l.alpha - want).abs() > FAMILY_TOLERANCE {
-                return Err(UnsupportedGeometry {
-                    reason: format!("dh[{i}].alpha must be {want:.6}"),
-                });
+                return Err(UnsupportedGeometry { reason: format!("dh[{i}].alpha must be {want:.6}") });
             }
             if i != 1 && l.a.abs() > FAMILY_TOLERANCE {
-                return Err(UnsupportedGeometry {
-                    reason: format!("dh[{i}].a must be 0"),
-                });
+                return Err(UnsupportedGeometry { reason: format!("dh[{i}].a must be 0") });
             }
             if matches!(i, 1 | 2 | 4) && l.d.abs() > FAMILY_TOLERANCE {
-                return Err(UnsupportedGeometry {
-                    reason: format!("dh[{i}].d must be 0"),
-                });
+                return Err(UnsupportedGeometry { reason: format!("dh[{i}].d must be 0") });
             }
         }
         if links[1].a.abs() <= FAMILY_TOLERANCE {
-            return Err(UnsupportedGeometry {
-                reason: "dh[1].a (upper arm) must not be 0".into(),
-            });
+            return Err(UnsupportedGeometry { reason: "dh[1].a (upper arm) must not be 0".into() });
         }
         if links[3].d.abs() <= FAMILY_TOLERANCE {
-            return Err(UnsupportedGeometry {
-                reason: "dh[3].d (forearm) must not be 0".into(),
-            });
+            return Err(UnsupportedGeometry { reason: "dh[3].d (forearm) must not be 0".into() });
         }
         Ok(Self {
             d1: links[0].d,
@@ -243,15 +221,9 @@ impl ArmGeometry {
         let (far, near) = (a2 + d4, (a2 - d4).abs());
         let slack = 1e-9 * far;
         if rho > far + slack {
-            Err(Unreachable::TooFar {
-                distance: rho,
-                limit: far,
-            })
+            Err(Unreachable::TooFar { distance: rho, limit: far })
         } else if rho < near - slack {
-            Err(Unreachable::TooClose {
-                distance: rho,
-                limit: near,
-            })
+            Err(Unreachable::TooClose { distance: rho, limit: near })
         } else {
             Ok(rho)
         }
@@ -265,18 +237,11 @@ impl ArmGeometry {
         let t06 = flange_pose(robot, target);
         let mut out = Vec::with_capacity(8);
         for shoulder in [Shoulder::Front, Shoulder::Back] {
-            for (elbow, arm) in [Elbow::Up, Elbow::Down]
-                .into_iter()
-                .zip(self.arm_angles(&t06, shoulder)?)
-            {
+            for (elbow, arm) in [Elbow::Up, Elbow::Down].into_iter().zip(self.arm_angles(&t06, shoulder)?) {
                 let r36 = self.r03(&arm.theta).transpose() * t06.rotation;
                 let wrists = wrist_angles(&r36);
                 for (wrist, w) in [Wrist::Positive, Wrist::Negative].into_iter().zip(wrists) {
-                    let configuration = Configuration {
-                        shoulder,
-                        elbow,
-                        wrist,
-                    };
+                    let configuration = Configuration { shoulder, elbow, wrist };
                     out.push(self.finish(robot, target, configuration, &arm, w));
                 }
             }
@@ -285,26 +250,13 @@ impl ArmGeometry {
     }
 
     /// The one branch `configuration`, verified by forward kinematics.
-    pub fn solve(
-        &self,
-        robot: &Robot,
-        target: &Pose,
-        configuration: Configuration,
-    ) -> Result<IkSolution, Unreachable> {
+    pub fn solve(&self, robot: &Robot, target: &Pose, configuration: Configuration) -> Result<IkSolution, Unreachable> {
         let t06 = flange_pose(robot, target);
         let [up, down] = self.arm_angles(&t06, configuration.shoulder)?;
-        let arm = if configuration.elbow == Elbow::Up {
-            up
-        } else {
-            down
-        };
+        let arm = if configuration.elbow == Elbow::Up { up } else { down };
         let r36 = self.r03(&arm.theta).transpose() * t06.rotation;
         let [positive, negative] = wrist_angles(&r36);
-        let w = if configuration.wrist == Wrist::Positive {
-            positive
-        } else {
-            negative
-        };
+        let w = if configuration.wrist == Wrist::Positive { positive } else { negative };
         Ok(self.finish(robot, target, configuration, &arm, w))
     }
 
@@ -316,14 +268,7 @@ impl ArmGeometry {
         arm: &ArmAngles,
         wrist: WristAngles,
     ) -> IkSolution {
-        let theta = [
-            arm.theta[0],
-            arm.theta[1],
-            arm.theta[2],
-            wrist.theta[0],
-            wrist.theta[1],
-            wrist.theta[2],
-        ];
+        let theta = [arm.theta[0], arm.theta[1], arm.theta[2], wrist.theta[0], wrist.theta[1], wrist.theta[2]];
         let q: [f64; 6] = std::array::from_fn(|i| wrap_to_pi(theta[i] - self.offsets[i]));
         let reached = robot.forward(&q);
         IkSolution {
@@ -348,11 +293,7 @@ impl ArmGeometry {
         let rho = radial.hypot(height);
         self.check_reach(rho)?;
         let shoulder_degenerate = radial <= DEGENERACY_TOLERANCE * self.a2.abs().max(self.d4.abs());
-        let azimuth = if shoulder_degenerate {
-            0.0
-        } else {
-            pw.y.atan2(pw.x)
-        };
+        let azimuth = if shoulder_degenerate { 0.0 } else { pw.y.atan2(pw.x) };
         let (theta1, r) = match shoulder {
             Shoulder::Front => (azimuth, radial),
             Shoulder::Back => (wrap_to_pi(azimuth + PI), -radial),
@@ -368,33 +309,21 @@ impl ArmGeometry {
         let branch = |sin_phi: f64| {
             let theta2 = line_angle - (d4 * sin_phi).atan2(a2 + d4 * cos_phi);
             let theta3 = sin_phi.atan2(cos_phi) + FRAC_PI_2;
-            ArmAngles {
-                theta: [theta1, theta2, theta3],
-                shoulder_degenerate,
-                elbow_degenerate,
-            }
+            ArmAngles { theta: [theta1, theta2, theta3], shoulder_degenerate, elbow_degenerate }
         };
         let plus = branch(sin_phi_abs);
         let minus = branch(-sin_phi_abs);
         // The two elbows mirror each other across the shoulder–wrist line: "up" is the one whose
         // elbow point lies above it (z-component of its offset from the line).
         let (ex, ez) = (a2 * plus.theta[1].cos(), a2 * plus.theta[1].sin());
-        let nz = if rho > 0.0 {
-            ez - (ex * r + ez * height) / rho * height / rho
-        } else {
-            0.0
-        };
+        let nz = if rho > 0.0 { ez - (ex * r + ez * height) / rho * height / rho } else { 0.0 };
         let plus_is_up = if nz.abs() > DEGENERACY_TOLERANCE * a2.abs() {
             nz > 0.0
         } else {
             // Line vertical or elbow on it: no geometric up; keep a fixed convention.
             r * d4 < 0.0
         };
-        Ok(if plus_is_up {
-            [plus, minus]
-        } else {
-            [minus, plus]
-        })
+        Ok(if plus_is_up { [plus, minus] } else { [minus, plus] })
     }
 
     /// R_3^0 from θ1..θ3 (closed form of A1 A2 A3's rotation for this family).
@@ -452,32 +381,20 @@ fn wrist_angles(r: &Matrix3<f64>) -> [WristAngles; 2] {
             // Rz(θ4) Ry(π) Rz(θ6) = Ry(π) Rz(θ6 − θ4).
             [0.0, PI, r[(1, 0)].atan2(-r[(0, 0)])]
         };
-        let w = WristAngles {
-            theta,
-            degenerate: true,
-        };
+        let w = WristAngles { theta, degenerate: true };
         return [w, w];
     }
     let theta4 = r[(1, 2)].atan2(r[(0, 2)]);
     let theta5 = s5.atan2(r[(2, 2)]);
     let theta6 = r[(2, 1)].atan2(-r[(2, 0)]);
     [
-        WristAngles {
-            theta: [theta4, theta5, theta6],
-            degenerate: false,
-        },
-        WristAngles {
-            theta: [theta4 + PI, -theta5, theta6 + PI],
-            degenerate: false,
-        },
+        WristAngles { theta: [theta4, theta5, theta6], degenerate: false },
+        WristAngles { theta: [theta4 + PI, -theta5, theta6 + PI], degenerate: false },
     ]
 }
 
 /// Convenience for callers with a robot at hand: the family's geometry and every branch.
-pub fn inverse_all(
-    robot: &Robot,
-    target: &Pose,
-) -> Result<Result<Vec<IkSolution>, Unreachable>, UnsupportedGeometry> {
+pub fn inverse_all(robot: &Robot, target: &Pose) -> Result<Result<Vec<IkSolution>, Unreachable>, UnsupportedGeometry> {
     Ok(ArmGeometry::of(robot)?.solve_all(robot, target))
 }
 

@@ -28,19 +28,14 @@ impl Robot {
     /// displacement, never as a difference of positions: the last column of the seed's arm
     /// (tool on the z6 axis) then has a linear part of exactly zero, as it should.
     pub fn pose_and_jacobian(&self, q: &[f64]) -> (Pose, Matrix6xX<f64>) {
-        assert_eq!(
-            q.len(),
-            self.dof(),
-            "joint vector length must equal the number of joints"
-        );
+        assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
         let n = self.dof();
         let mut j = Matrix6xX::zeros(n);
         let mut t = *self.base();
         // Forward: axis z_{i−1} into the angular rows, the link's displacement into the linear
         // rows (overwritten by the backward pass).
         for (i, (link, &qi)) in self.links().iter().zip(q).enumerate() {
-            j.fixed_view_mut::<3, 1>(3, i)
-                .copy_from(&t.rotation.column(2));
+            j.fixed_view_mut::<3, 1>(3, i).copy_from(&t.rotation.column(2));
             let (next, step) = link.apply_with_step(&t, qi);
             j.fixed_view_mut::<3, 1>(0, i).copy_from(&step);
             t = next;
@@ -62,11 +57,7 @@ impl Robot {
 
     /// Axes, lever arms and tool pose (for the Jacobian and its derivatives).
     pub fn jacobian_terms(&self, q: &[f64]) -> JacobianTerms {
-        assert_eq!(
-            q.len(),
-            self.dof(),
-            "joint vector length must equal the number of joints"
-        );
+        assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
         let n = self.dof();
         let mut axes = Vec::with_capacity(n);
         let mut levers = Vec::with_capacity(n);
@@ -82,11 +73,7 @@ impl Robot {
             lever += *l;
             *l = lever;
         }
-        JacobianTerms {
-            axes,
-            levers,
-            tool: t.compose(self.tool()),
-        }
+        JacobianTerms { axes, levers, tool: t.compose(self.tool()) }
     }
 }
 
@@ -146,16 +133,8 @@ impl BeamTask {
         let e1 = candidates[first];
         let e2 = candidates[second];
         let exact_axis = b.iter().filter(|v| **v == 0.0).count() == 2;
-        let u1 = if exact_axis {
-            e1
-        } else {
-            (e1 - b * b.dot(&e1)).normalize()
-        };
-        let u2 = if exact_axis {
-            e2
-        } else {
-            (e2 - b * b.dot(&e2) - u1 * u1.dot(&e2)).normalize()
-        };
+        let u1 = if exact_axis { e1 } else { (e1 - b * b.dot(&e1)).normalize() };
+        let u2 = if exact_axis { e2 } else { (e2 - b * b.dot(&e2) - u1 * u1.dot(&e2)).normalize() };
         Self { beam: b, u1, u2 }
     }
 
@@ -181,13 +160,7 @@ impl BeamTask {
 
     /// Projects a 6-vector twist-like error [linear; angular] onto the task's 5 rows.
     pub fn project(&self, linear: &Vector3<f64>, angular: &Vector3<f64>) -> nalgebra::Vector5<f64> {
-        nalgebra::Vector5::new(
-            linear.x,
-            linear.y,
-            linear.z,
-            self.u1.dot(angular),
-            self.u2.dot(angular),
-        )
+        nalgebra::Vector5::new(linear.x, linear.y, linear.z, self.u1.dot(angular), self.u2.dot(angular))
     }
 }
 

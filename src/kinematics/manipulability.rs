@@ -43,12 +43,7 @@ impl Robot {
 
     /// Task manipulability by central differences of step `h` rad — the reference the analytic
     /// gradient is tested against, and the `numeric` option of the null-space solver.
-    pub fn task_manipulability_gradient_numeric(
-        &self,
-        q: &[f64],
-        task: &BeamTask,
-        h: f64,
-    ) -> DVector<f64> {
+    pub fn task_manipulability_gradient_numeric(&self, q: &[f64], task: &BeamTask, h: f64) -> DVector<f64> {
         let mut qq = q.to_vec();
         DVector::from_fn(q.len(), |k, _| {
             qq[k] = q[k] + h;

@@ -20,10 +20,7 @@ pub mod pose;
 pub mod singularity;
 
 pub use dh::{DhLink, JointLimit, ModelError, Robot};
-pub use inverse::{
-    ArmGeometry, Configuration, Elbow, IkSolution, Shoulder, Unreachable, UnsupportedGeometry,
-    Wrist,
-};
+pub use inverse::{ArmGeometry, Configuration, Elbow, IkSolution, Shoulder, Unreachable, UnsupportedGeometry, Wrist};
 pub use jacobian::BeamTask;
 pub use pose::Pose;
 pub use singularity::{SingularityMeasures, SingularityThresholds};

@@ -24,9 +24,7 @@ pub enum PoseError {
     #[error("the bottom row must be [0, 0, 0, 1]")]
     BottomRow,
     /// The rotation block is not orthonormal with determinant +1 (within `ROTATION_TOLERANCE`).
-    #[error(
-        "the upper-left 3x3 block is not a rotation (|RᵀR − I| = {orthogonality:.3e}, det = {det:.6})"
-    )]
+    #[error("the upper-left 3x3 block is not a rotation (|RᵀR − I| = {orthogonality:.3e}, det = {det:.6})")]
     NotARotation { orthogonality: f64, det: f64 },
 }
 
@@ -37,26 +35,17 @@ pub const ROTATION_TOLERANCE: f64 = 1e-6;
 impl Pose {
     /// The identity transform.
     pub fn identity() -> Self {
-        Self {
-            rotation: Matrix3::identity(),
-            translation: Vector3::zeros(),
-        }
+        Self { rotation: Matrix3::identity(), translation: Vector3::zeros() }
     }
 
     /// A pure translation.
     pub fn from_translation(p: Vector3<f64>) -> Self {
-        Self {
-            rotation: Matrix3::identity(),
-            translation: p,
-        }
+        Self { rotation: Matrix3::identity(), translation: p }
     }
 
     /// From a rotation and a translation; `rotation` must already be a rotation.
     pub fn new(rotation: Matrix3<f64>, translation: Vector3<f64>) -> Self {
-        Self {
-            rotation,
-            translation,
-        }
+        Self { rotation, translation }
     }
 
     /// Composition `self ∘ other` (apply `other` first): the transform of frame c in frame a
@@ -73,10 +62,7 @@ impl Pose {
     #[inline]
     pub fn inverse(&self) -> Pose {
         let rt = self.rotation.transpose();
-        Pose {
-            rotation: rt,
-            translation: -(rt * self.translation),
-        }
+        Pose { rotation: rt, translation: -(rt * self.translation) }
     }
 
     /// Applies the transform to a point.
@@ -125,10 +111,7 @@ impl Pose {
         if orthogonality > ROTATION_TOLERANCE || det <= 0.0 {
             return Err(PoseError::NotARotation { orthogonality, det });
         }
-        Ok(Pose {
-            rotation: orthonormalize(&r),
-            translation: p,
-        })
+        Ok(Pose { rotation: orthonormalize(&r), translation: p })
     }
 }
 
@@ -159,11 +142,7 @@ pub fn rot_z(angle: f64) -> Matrix3<f64> {
 
 /// The angle of the rotation `R` (rad, in [0, π]), robust near 0 and π: atan2(|axis·sinθ|, cosθ).
 pub fn rotation_angle(r: &Matrix3<f64>) -> f64 {
-    let axis = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    );
+    let axis = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
     let cos = (r.trace() - 1.0) * 0.5;
     (axis.norm() * 0.5).atan2(cos)
 }
@@ -189,18 +168,12 @@ mod tests {
 
     #[test]
     fn rows_round_trip_and_validation() {
-        let t = Pose::new(
-            rot_x(std::f64::consts::PI),
-            Vector3::new(100.0, 50.0, -50.0),
-        );
+        let t = Pose::new(rot_x(std::f64::consts::PI), Vector3::new(100.0, 50.0, -50.0));
         let back = Pose::from_rows(&t.to_rows()).unwrap();
         assert_eq!(back, t);
         let mut rows = t.to_rows();
         rows[0][0] = 2.0;
-        assert!(matches!(
-            Pose::from_rows(&rows),
-            Err(PoseError::NotARotation { .. })
-        ));
+        assert!(matches!(Pose::from_rows(&rows), Err(PoseError::NotARotation { .. })));
         let mut rows = t.to_rows();
         rows[3][0] = 1.0;
         assert_eq!(Pose::from_rows(&rows), Err(PoseError::BottomRow));
@@ -210,10 +183,7 @@ mod tests {
         // A reflection is orthonormal but not a rotation.
         let mut rows = Pose::identity().to_rows();
         rows[2][2] = -1.0;
-        assert!(matches!(
-            Pose::from_rows(&rows),
-            Err(PoseError::NotARotation { .. })
-        ));
+        assert!(matches!(Pose::from_rows(&rows), Err(PoseError::NotARotation { .. })));
     }
 
     #[test]
@@ -232,10 +202,6 @@ mod tests {
     fn rotation_angle_small_and_large() {
         assert_relative_eq!(rotation_angle(&rot_x(1e-9)), 1e-9, max_relative = 1e-9);
         assert_relative_eq!(rotation_angle(&rot_z(3.0)), 3.0, epsilon = 1e-14);
-        assert_relative_eq!(
-            rotation_angle(&rot_x(std::f64::consts::PI)),
-            std::f64::consts::PI,
-            epsilon = 1e-15
-        );
+        assert_relative_eq!(rotation_angle(&rot_x(std::f64::consts::PI)), std::f64::consts::PI, epsilon = 1e-15);
     }
 }

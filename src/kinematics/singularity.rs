@@ -34,11 +34,7 @@ pub struct SingularityThresholds {
 
 impl Default for SingularityThresholds {
     fn default() -> Self {
-        Self {
-            elbow: 0.05,
-            shoulder: 5.0,
-            wrist: 0.05,
-        }
+        Self { elbow: 0.05, shoulder: 5.0, wrist: 0.05 }
     }
 }
 

@@ -23,24 +23,15 @@ impl Polygon {
     pub fn new(vertices: Vec<[f64; 2]>, max_vertices: usize) -> Result<Self, FieldError> {
         let n = vertices.len();
         if n < 3 {
-            return Err(FieldError::new(
-                "polygon",
-                format!("a polygon needs at least 3 vertices, got {n}"),
-            ));
+            return Err(FieldError::new("polygon", format!("a polygon needs at least 3 vertices, got {n}")));
         }
         if n > max_vertices {
-            return Err(FieldError::new(
-                "polygon",
-                format!("at most {max_vertices} vertices are accepted, got {n}"),
-            ));
+            return Err(FieldError::new("polygon", format!("at most {max_vertices} vertices are accepted, got {n}")));
         }
         for (i, v) in vertices.iter().enumerate() {
             for (j, c) in v.iter().enumerate() {
                 if !c.is_finite() {
-                    return Err(FieldError::new(
-                        format!("polygon[{i}][{j}]"),
-                        "must be a finite number",
-                    ));
+                    return Err(FieldError::new(format!("polygon[{i}][{j}]"), "must be a finite number"));
                 }
                 if c.abs() > MAX_COORDINATE {
                     return Err(FieldError::new(
@@ -50,17 +41,15 @@ impl Polygon {
                 }
             }
         }
-        let scale = vertices
-            .iter()
-            .flatten()
-            .fold(1.0f64, |m, c| m.max(c.abs()));
+        let scale = vertices.iter().flatten().fold(1.0f64, |m, c| m.max(c.abs()));
         // Lengths below 1e-9 of the polygon's scale are rounding, not geometry.
         let eps = 1e-9 * scale;
         for i in 0..n {
             let (a, b) = (vertices[i], vertices[(i + 1) % n]);
             if (b[0] - a[0]).hypot(b[1] - a[1]) <= eps {
                 let msg = if i + 1 == n {
-                    "the last vertex repeats the first: the polygon closes itself, leave the closing vertex out".to_string()
+                    "the last vertex repeats the first: the polygon closes itself, leave the closing vertex out"
+                        .to_string()
                 } else {
                     format!("zero-length edge: vertex {} repeats vertex {i}", i + 1)
                 };
@@ -68,10 +57,7 @@ impl Polygon {
             }
         }
         if all_collinear(&vertices, eps) {
-            return Err(FieldError::new(
-                "polygon",
-                "the polygon has zero area (all vertices on a line)",
-            ));
+            return Err(FieldError::new("polygon", "the polygon has zero area (all vertices on a line)"));
         }
         if let Some((i, j)) = first_intersection(&vertices, eps) {
             return Err(FieldError::new(
@@ -119,15 +105,9 @@ fn signed_area(v: &[[f64; 2]]) -> f64 {
 }
 
 fn bounding_box(v: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
-    v.iter().fold(
-        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-        |(lo, hi), p| {
-            (
-                [lo[0].min(p[0]), lo[1].min(p[1])],
-                [hi[0].max(p[0]), hi[1].max(p[1])],
-            )
-        },
-    )
+    v.iter().fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
+        ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
+    })
 }
 
 /// Whether every vertex lies within `eps` of the line through the first vertex and the vertex
@@ -135,10 +115,7 @@ fn bounding_box(v: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
 fn all_collinear(v: &[[f64; 2]], eps: f64) -> bool {
     let a = v[0];
     let dist2 = |p: &[f64; 2]| (p[0] - a[0]).powi(2) + (p[1] - a[1]).powi(2);
-    let b = *v
-        .iter()
-        .max_by(|p, q| dist2(p).total_cmp(&dist2(q)))
-        .unwrap_or(&a);
+    let b = *v.iter().max_by(|p, q| dist2(p).total_cmp(&dist2(q))).unwrap_or(&a);
     let len = dist2(&b).sqrt();
     len <= eps || v.iter().all(|p| (orient(a, b, *p) / len).abs() <= eps)
 }
@@ -165,9 +142,7 @@ fn segments_meet(p1: [f64; 2], p2: [f64; 2], p3: [f64; 2], p4: [f64; 2], eps: f6
     let d2 = orient(p3, p4, p2) / len34;
     let d3 = orient(p1, p2, p3) / len12;
     let d4 = orient(p1, p2, p4) / len12;
-    if ((d1 > eps && d2 < -eps) || (d1 < -eps && d2 > eps))
-        && ((d3 > eps && d4 < -eps) || (d3 < -eps && d4 > eps))
-    {
+    if ((d1 > eps && d2 < -eps) || (d1 < -eps && d2 > eps)) && ((d3 > eps && d4 < -eps) || (d3 < -eps && d4 > eps)) {
         return true;
     }
     (d1.abs() <= eps && on_segment(p3, p4, p1, eps))
@@ -223,15 +198,7 @@ mod tests {
         ccw.reverse();
         assert_eq!(poly(&ccw).unwrap().signed_area(), 6000.0);
         // A non-convex L shape and a polygon with collinear consecutive vertices.
-        poly(&[
-            [0.0, 0.0],
-            [20.0, 0.0],
-            [20.0, 10.0],
-            [10.0, 10.0],
-            [10.0, 20.0],
-            [0.0, 20.0],
-        ])
-        .unwrap();
+        poly(&[[0.0, 0.0], [20.0, 0.0], [20.0, 10.0], [10.0, 10.0], [10.0, 20.0], [0.0, 20.0]]).unwrap();
         poly(&[[0.0, 0.0], [10.0, 0.0], [20.0, 0.0], [20.0, 10.0]]).unwrap();
     }
 
@@ -248,15 +215,8 @@ mod tests {
         assert!(e.message.contains("zero area"), "{e}");
         let e = poly(&[[0.0, 0.0], [1e7, 0.0], [0.0, 1.0]]).unwrap_err();
         assert_eq!(e.path, "polygon[1][0]");
-        let too_many: Vec<[f64; 2]> = (0..10)
-            .map(|i| [f64::from(i).cos(), f64::from(i).sin()])
-            .collect();
-        assert!(
-            Polygon::new(too_many, 5)
-                .unwrap_err()
-                .message
-                .contains("at most 5")
-        );
+        let too_many: Vec<[f64; 2]> = (0..10).map(|i| [f64::from(i).cos(), f64::from(i).sin()]).collect();
+        assert!(Polygon::new(too_many, 5).unwrap_err().message.contains("at most 5"));
     }
 
     #[test]
@@ -265,14 +225,7 @@ mod tests {
         let e = poly(&[[0.0, 0.0], [10.0, 10.0], [10.0, 0.0], [0.0, 10.0]]).unwrap_err();
         assert!(e.message.contains("intersects itself"), "{e}");
         // A vertex touching a non-adjacent edge.
-        let e = poly(&[
-            [0.0, 0.0],
-            [10.0, 0.0],
-            [10.0, 10.0],
-            [5.0, 0.0],
-            [0.0, 10.0],
-        ])
-        .unwrap_err();
+        let e = poly(&[[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [5.0, 0.0], [0.0, 10.0]]).unwrap_err();
         assert!(e.message.contains("intersects itself"), "{e}");
         // A spike folding back along its own edge.
         let e = poly(&[[0.0, 0.0], [10.0, 0.0], [5.0, 0.0], [5.0, 5.0]]).unwrap_err();

@@ -94,39 +94,22 @@ impl PathSpec {
         max_points: usize,
     ) -> Result<Self, FieldError> {
         if !cut_z.is_finite() || cut_z.abs() > super::polygon::MAX_COORDINATE {
-            return Err(FieldError::new(
-                "cut_z",
-                "must be a finite number of mm, |cut_z| ≤ 1e6",
-            ));
+            return Err(FieldError::new("cut_z", "must be a finite number of mm, |cut_z| ≤ 1e6"));
         }
-        if !approach_height.is_finite()
-            || !(0.0..=super::polygon::MAX_COORDINATE).contains(&approach_height)
-        {
-            return Err(FieldError::new(
-                "approach_height",
-                "must be a finite number of mm, 0 ≤ approach_height ≤ 1e6",
-            ));
+        if !approach_height.is_finite() || !(0.0..=super::polygon::MAX_COORDINATE).contains(&approach_height) {
+            return Err(FieldError::new("approach_height", "must be a finite number of mm, 0 ≤ approach_height ≤ 1e6"));
         }
         if !dt.is_finite() || !(1e-6..=10.0).contains(&dt) {
-            return Err(FieldError::new(
-                "dt",
-                "must be a number of seconds in [1e-6, 10]",
-            ));
+            return Err(FieldError::new("dt", "must be a number of seconds in [1e-6, 10]"));
         }
         if points_approach < MIN_SEGMENT_POINTS {
-            return Err(FieldError::new(
-                "points_approach",
-                format!("must be at least {MIN_SEGMENT_POINTS}"),
-            ));
+            return Err(FieldError::new("points_approach", format!("must be at least {MIN_SEGMENT_POINTS}")));
         }
         let edges = polygon.edge_count();
         let per_side_total = match &points_per_side {
             PointsPerSide::Uniform(n) => {
                 if *n < MIN_SEGMENT_POINTS {
-                    return Err(FieldError::new(
-                        "points_per_side",
-                        format!("must be at least {MIN_SEGMENT_POINTS}"),
-                    ));
+                    return Err(FieldError::new("points_per_side", format!("must be at least {MIN_SEGMENT_POINTS}")));
                 }
                 n.saturating_mul(edges)
             }
@@ -134,10 +117,7 @@ impl PathSpec {
                 if counts.len() != edges {
                     return Err(FieldError::new(
                         "points_per_side",
-                        format!(
-                            "one count per polygon edge: expected {edges}, got {}",
-                            counts.len()
-                        ),
+                        format!("one count per polygon edge: expected {edges}, got {}", counts.len()),
                     ));
                 }
                 if let Some(i) = counts.iter().position(|n| *n < MIN_SEGMENT_POINTS) {
@@ -153,9 +133,7 @@ impl PathSpec {
         if total > max_points {
             return Err(FieldError::new(
                 "points_per_side",
-                format!(
-                    "the path would have {total} points; at most {max_points} are accepted per request"
-                ),
+                format!("the path would have {total} points; at most {max_points} are accepted per request"),
             ));
         }
         Ok(Self {
@@ -184,41 +162,22 @@ impl PathSpec {
         let v = self.polygon.vertices();
         let at = |p: [f64; 2], z: f64| Vector3::new(p[0], p[1], z);
         let top = at(v[0], self.cut_z + self.approach_height);
-        let mut waypoints = vec![(
-            SegmentKind::Descent,
-            top,
-            at(v[0], self.cut_z),
-            self.points_approach,
-        )];
+        let mut waypoints = vec![(SegmentKind::Descent, top, at(v[0], self.cut_z), self.points_approach)];
         for i in 0..v.len() {
             let n = match &self.points_per_side {
                 PointsPerSide::Uniform(n) => *n,
                 PointsPerSide::PerEdge(c) => c[i],
             };
-            waypoints.push((
-                SegmentKind::Side(i),
-                at(v[i], self.cut_z),
-                at(v[(i + 1) % v.len()], self.cut_z),
-                n,
-            ));
+            waypoints.push((SegmentKind::Side(i), at(v[i], self.cut_z), at(v[(i + 1) % v.len()], self.cut_z), n));
         }
-        waypoints.push((
-            SegmentKind::Ascent,
-            at(v[0], self.cut_z),
-            top,
-            self.points_approach,
-        ));
+        waypoints.push((SegmentKind::Ascent, at(v[0], self.cut_z), top, self.points_approach));
 
         let total = self.point_count();
         let mut poses = Vec::with_capacity(total);
         let mut segments = Vec::with_capacity(waypoints.len());
         let pose = Pose::new(self.orientation, Vector3::zeros());
         for (kind, from, to, n) in waypoints {
-            segments.push(Segment {
-                kind,
-                start: poses.len(),
-                len: n,
-            });
+            segments.push(Segment { kind, start: poses.len(), len: n });
             ctraj_into(
                 &Pose::new(pose.rotation, from),
                 &Pose::new(pose.rotation, to),
@@ -228,17 +187,8 @@ impl PathSpec {
             );
         }
         let time = (0..total).map(|i| i as f64 * self.dt).collect();
-        let beams = poses
-            .iter()
-            .map(|p| BeamTask::new(p.rotation.column(2).into_owned()))
-            .collect();
-        CuttingPath {
-            poses,
-            time,
-            segments,
-            beams,
-            dt: self.dt,
-        }
+        let beams = poses.iter().map(|p| BeamTask::new(p.rotation.column(2).into_owned())).collect();
+        CuttingPath { poses, time, segments, beams, dt: self.dt }
     }
 }
 
@@ -248,29 +198,14 @@ pub fn ctraj_into(from: &Pose, to: &Pose, n: usize, scaling: TimeScaling, out: &
     let (q0, q1) = if same_rotation {
         (UnitQuaternion::identity(), UnitQuaternion::identity())
     } else {
-        (
-            UnitQuaternion::from_matrix(&from.rotation),
-            UnitQuaternion::from_matrix(&to.rotation),
-        )
+        (UnitQuaternion::from_matrix(&from.rotation), UnitQuaternion::from_matrix(&to.rotation))
     };
     let delta = to.translation - from.translation;
     for k in 0..n {
-        let tau = if n > 1 {
-            k as f64 / (n - 1) as f64
-        } else {
-            1.0
-        };
+        let tau = if n > 1 { k as f64 / (n - 1) as f64 } else { 1.0 };
         let s = scaling.s(tau);
-        let rotation = if same_rotation {
-            from.rotation
-        } else {
-            q0.slerp(&q1, s).to_rotation_matrix().into_inner()
-        };
-        let translation = if k + 1 == n {
-            to.translation
-        } else {
-            from.translation + delta * s
-        };
+        let rotation = if same_rotation { from.rotation } else { q0.slerp(&q1, s).to_rotation_matrix().into_inner() };
+        let translation = if k + 1 == n { to.translation } else { from.translation + delta * s };
         out.push(Pose::new(rotation, translation));
     }
 }
@@ -349,11 +284,7 @@ mod tests {
 
     #[test]
     fn scalings_are_monotone_from_0_to_1() {
-        for s in [
-            TimeScaling::Trapezoidal,
-            TimeScaling::Quintic,
-            TimeScaling::Linear,
-        ] {
+        for s in [TimeScaling::Trapezoidal, TimeScaling::Quintic, TimeScaling::Linear] {
             assert_eq!(s.s(0.0), 0.0);
             assert!((s.s(1.0) - 1.0).abs() < 1e-15);
             let mut last = 0.0;

@@ -1,9 +1,7 @@
 //! The closed-form inverse at every path point (seed §5.1.3): one branch for the whole path,
 //! unwrapped against the previous point so the joint path is continuous.
 
-use super::{
-    Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped,
-};
+use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
 use crate::kinematics::angles::{nearest, unwrap_configuration, wrapped_distance};
 use crate::kinematics::{ArmGeometry, Configuration};
 
@@ -29,70 +27,44 @@ pub fn run(
             Ok(s) => s,
             Err(e) => {
                 // The orchestrator checks reach before any solver runs; this is a safety net.
-                notes.push(Note {
-                    index: i,
-                    code: "unreachable",
-                    message: e.to_string(),
-                });
-                return Ok(Run {
-                    joints,
-                    per_step,
-                    outcome: Outcome::Diverged { index: i },
-                    notes,
-                });
+                notes.push(Note { index: i, code: "unreachable", message: e.to_string() });
+                return Ok(Run { joints, per_step, outcome: Outcome::Diverged { index: i }, notes });
             }
         };
         let mut q = solution.q;
         if solution.degenerate.any() {
             // Not unique here: take the branch nearest the previous point to stay continuous.
-            if let (Some(prev), Ok(all)) = (previous, geometry.solve_all(robot, target)) {
-                if let Some(k) = nearest(all.iter().map(|s| &s.q[..]), &prev) {
-                    q = all[k].q;
-                }
+            if let (Some(prev), Ok(all)) = (previous, geometry.solve_all(robot, target))
+                && let Some(k) = nearest(all.iter().map(|s| &s.q[..]), &prev)
+            {
+                q = all[k].q;
             }
             notes.push(Note {
                 index: i,
                 code: "degenerate",
-                message: format!(
-                    "closed form not unique at this point ({:?})",
-                    solution.degenerate
-                ),
+                message: format!("closed form not unique at this point ({:?})", solution.degenerate),
             });
         }
         if let Some(prev) = previous {
             unwrap_configuration(&mut q, &prev);
-            let step = q
-                .iter()
-                .zip(&prev)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let step = q.iter().zip(&prev).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             if step > JOINT_JUMP {
                 let mut message = format!("joint step of {step:.3} rad from the previous point");
-                if let Ok(all) = geometry.solve_all(robot, target) {
-                    if let Some(k) = nearest(all.iter().map(|s| &s.q[..]), &prev) {
-                        if all[k].configuration != configuration
-                            && wrapped_distance(&all[k].q, &prev) < JOINT_JUMP
-                        {
-                            message.push_str(&format!("; the path continues smoothly in branch {:?} — the requested branch flips here", all[k].configuration));
-                        }
-                    }
+                if let Ok(all) = geometry.solve_all(robot, target)
+                    && let Some(k) = nearest(all.iter().map(|s| &s.q[..]), &prev)
+                    && all[k].configuration != configuration
+                    && wrapped_distance(&all[k].q, &prev) < JOINT_JUMP
+                {
+                    message.push_str(&format!(
+                        "; the path continues smoothly in branch {:?} — the requested branch flips here",
+                        all[k].configuration
+                    ));
                 }
-                notes.push(Note {
-                    index: i,
-                    code: "joint_jump",
-                    message,
-                });
+                notes.push(Note { index: i, code: "joint_jump", message });
             }
         }
         let (reached, jacobian) = robot.pose_and_jacobian(&q);
-        let m = per_step.record(
-            target,
-            &path.beams[i],
-            &q,
-            &reached,
-            &jacobian,
-            Some(geometry),
-        );
+        let m = per_step.record(target, &path.beams[i], &q, &reached, &jacobian, Some(geometry));
         joints.push(&q);
         control.step(&StepReport {
             method: Method::Analytic,
@@ -106,10 +78,5 @@ pub fn run(
         })?;
         previous = Some(q);
     }
-    Ok(Run {
-        joints,
-        per_step,
-        outcome: Outcome::Completed,
-        notes,
-    })
+    Ok(Run { joints, per_step, outcome: Outcome::Completed, notes })
 }

@@ -16,9 +16,7 @@
 use nalgebra::{DVector, Matrix5xX, Matrix6xX, Vector5};
 
 use super::differential::{Damping, PseudoInverse, feed_forward, task_error};
-use super::{
-    Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped,
-};
+use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
 use crate::kinematics::{BeamTask, Pose, Robot};
 
 /// Parameters of the closed-loop method.
@@ -38,12 +36,7 @@ pub struct ClosedLoopParams {
 impl Default for ClosedLoopParams {
     /// K = 50/s (K·dt = 0.5 at the default dt = 0.01 s), refinement to 1e-12, 20 steps at most.
     fn default() -> Self {
-        Self {
-            gain: 50.0,
-            refine: true,
-            tolerance: 1e-12,
-            max_iterations: 20,
-        }
+        Self { gain: 50.0, refine: true, tolerance: 1e-12, max_iterations: 20 }
     }
 }
 
@@ -83,12 +76,7 @@ pub(crate) struct NullspaceTrace {
 }
 
 /// Runs CLIK from `q0`.
-pub fn run(
-    problem: &Problem,
-    q0: &[f64],
-    params: &ClosedLoopParams,
-    control: &mut Control,
-) -> Result<Run, Stopped> {
+pub fn run(problem: &Problem, q0: &[f64], params: &ClosedLoopParams, control: &mut Control) -> Result<Run, Stopped> {
     track(problem, q0, params, None, None, control).map(|(run, _)| run)
 }
 
@@ -104,19 +92,12 @@ pub(crate) fn track(
     control: &mut Control,
 ) -> Result<(Run, NullspaceTrace), Stopped> {
     let (robot, path) = (problem.robot, problem.path);
-    let method = if secondary.is_some() {
-        Method::Nullspace
-    } else {
-        Method::ClosedLoop
-    };
+    let method = if secondary.is_some() { Method::Nullspace } else { Method::ClosedLoop };
     let n = path.len();
     let damping = Damping::for_robot(robot);
     let mut joints = JointPath::with_capacity(robot.dof(), n);
     let mut per_step = PerStep::with_capacity(n, problem.geometry.is_some());
-    let mut trace = NullspaceTrace {
-        projected: Vec::new(),
-        gradient: Vec::new(),
-    };
+    let mut trace = NullspaceTrace { projected: Vec::new(), gradient: Vec::new() };
     let mut notes = Vec::new();
     let mut damped_noted = false;
     let mut unconverged = 0usize;
@@ -127,16 +108,8 @@ pub(crate) fn track(
     let mut null_velocity: Option<DVector<f64>> = None;
     let diverged = |joints, per_step, notes, index| {
         Ok((
-            Run {
-                joints,
-                per_step,
-                outcome: Outcome::Diverged { index },
-                notes,
-            },
-            NullspaceTrace {
-                projected: Vec::new(),
-                gradient: Vec::new(),
-            },
+            Run { joints, per_step, outcome: Outcome::Diverged { index }, notes },
+            NullspaceTrace { projected: Vec::new(), gradient: Vec::new() },
         ))
     };
 
@@ -200,14 +173,7 @@ pub(crate) fn track(
                 }
             }
         }
-        let m = per_step.record(
-            target,
-            beam,
-            q.as_slice(),
-            &state.reached,
-            &state.jacobian,
-            problem.geometry,
-        );
+        let m = per_step.record(target, beam, q.as_slice(), &state.reached, &state.jacobian, problem.geometry);
         let mut projected_norm = None;
         if let Some((sec, k0)) = secondary.as_mut() {
             let g = sec.velocity(robot, q.as_slice(), beam);
@@ -239,15 +205,7 @@ pub(crate) fn track(
             message: format!("refinement did not converge at {unconverged} points"),
         });
     }
-    Ok((
-        Run {
-            joints,
-            per_step,
-            outcome: Outcome::Completed,
-            notes,
-        },
-        trace,
-    ))
+    Ok((Run { joints, per_step, outcome: Outcome::Completed, notes }, trace))
 }
 
 /// Newton/LM iterations from `q` towards one pose (used for a starting configuration when no

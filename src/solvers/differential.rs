@@ -51,25 +51,14 @@ impl Damping {
     /// The schedule scaled to the robot: w₀ = 1e-3·L³ and λ_max = 0.05·L with L the sum of the
     /// link lengths |a| + |d| (the task manipulability has units mm³ and J's linear rows mm).
     pub fn for_robot(robot: &Robot) -> Self {
-        let l: f64 = robot
-            .links()
-            .iter()
-            .map(|l| l.a.abs() + l.d.abs())
-            .sum::<f64>()
-            + robot.tool().translation.norm();
+        let l: f64 = robot.links().iter().map(|l| l.a.abs() + l.d.abs()).sum::<f64>() + robot.tool().translation.norm();
         let l = l.max(1.0);
-        Self {
-            threshold: 1e-3 * l * l * l,
-            lambda_max: 0.05 * l,
-        }
+        Self { threshold: 1e-3 * l * l * l, lambda_max: 0.05 * l }
     }
 
     /// No damping at all: the seed's exact J⁺ = Jᵀ(JJᵀ)⁻¹.
     pub fn none() -> Self {
-        Self {
-            threshold: 0.0,
-            lambda_max: 0.0,
-        }
+        Self { threshold: 0.0, lambda_max: 0.0 }
     }
 }
 
@@ -97,34 +86,15 @@ impl<'a> PseudoInverse<'a> {
             None => (0.0, None),
         };
         if w >= damping.threshold && undamped.is_some() && w > 0.0 {
-            return undamped.map(|chol| Self {
-                jt,
-                chol,
-                manipulability: w,
-                damped: false,
-            });
+            return undamped.map(|chol| Self { jt, chol, manipulability: w, damped: false });
         }
         if damping.lambda_max <= 0.0 {
-            return undamped.map(|chol| Self {
-                jt,
-                chol,
-                manipulability: w,
-                damped: false,
-            });
+            return undamped.map(|chol| Self { jt, chol, manipulability: w, damped: false });
         }
-        let ratio = if damping.threshold > 0.0 {
-            w / damping.threshold
-        } else {
-            0.0
-        };
+        let ratio = if damping.threshold > 0.0 { w / damping.threshold } else { 0.0 };
         let lambda2 = damping.lambda_max * damping.lambda_max * (1.0 - ratio * ratio).max(0.0);
         let chol = (a + Matrix5::identity() * lambda2).cholesky()?;
-        Some(Self {
-            jt,
-            chol,
-            manipulability: w,
-            damped: lambda2 > 0.0,
-        })
+        Some(Self { jt, chol, manipulability: w, damped: lambda2 > 0.0 })
     }
 
     /// J⁺ v.
@@ -147,8 +117,7 @@ mod tests {
 
     #[test]
     fn pseudo_inverse_is_a_right_inverse_and_projector_annihilates() {
-        let robot =
-            Robot::seed_arm().with_tool(Pose::from_translation(Vector3::new(30.0, 0.0, 0.0)));
+        let robot = Robot::seed_arm().with_tool(Pose::from_translation(Vector3::new(30.0, 0.0, 0.0)));
         let q = [0.3, 0.8, 0.4, -0.6, -1.1, 0.7];
         let task = BeamTask::vertical();
         let jt = task.task_jacobian(&robot.jacobian(&q));

@@ -38,12 +38,7 @@ impl Stats {
             sum += v;
             sq += v * v;
         }
-        Stats {
-            min,
-            max,
-            mean: sum / n,
-            rms: (sq / n).sqrt(),
-        }
+        Stats { min, max, mean: sum / n, rms: (sq / n).sqrt() }
     }
 }
 

@@ -36,12 +36,7 @@ pub enum Method {
 
 impl Method {
     /// All four, in the order they run.
-    pub const ALL: [Method; 4] = [
-        Method::Analytic,
-        Method::OpenLoop,
-        Method::ClosedLoop,
-        Method::Nullspace,
-    ];
+    pub const ALL: [Method; 4] = [Method::Analytic, Method::OpenLoop, Method::ClosedLoop, Method::Nullspace];
 
     /// The wire name.
     pub fn name(self) -> &'static str {
@@ -64,10 +59,7 @@ pub struct JointPath {
 impl JointPath {
     /// An empty path for `dof` joints with room for `points`.
     pub fn with_capacity(dof: usize, points: usize) -> Self {
-        Self {
-            dof,
-            values: Vec::with_capacity(dof * points),
-        }
+        Self { dof, values: Vec::with_capacity(dof * points) }
     }
     /// Appends one configuration.
     pub fn push(&mut self, q: &[f64]) {
@@ -97,12 +89,7 @@ impl JointPath {
     /// Largest |q_i,j − q_{i−1},j| over consecutive points and joints.
     pub fn max_step(&self) -> f64 {
         (1..self.len())
-            .flat_map(|i| {
-                self.point(i)
-                    .iter()
-                    .zip(self.point(i - 1))
-                    .map(|(a, b)| (a - b).abs())
-            })
+            .flat_map(|i| self.point(i).iter().zip(self.point(i - 1)).map(|(a, b)| (a - b).abs()))
             .fold(0.0, f64::max)
     }
 }
@@ -158,15 +145,8 @@ pub struct Control<'a> {
 
 impl<'a> Control<'a> {
     /// A control with a progress callback and an optional deadline.
-    pub fn new(
-        progress: &'a mut dyn FnMut(&StepReport) -> Flow,
-        deadline: Option<Instant>,
-    ) -> Self {
-        Self {
-            progress,
-            deadline,
-            in_callback: Duration::ZERO,
-        }
+    pub fn new(progress: &'a mut dyn FnMut(&StepReport) -> Flow, deadline: Option<Instant>) -> Self {
+        Self { progress, deadline, in_callback: Duration::ZERO }
     }
 
     /// Reports a step; `Err` when the solve must stop.

@@ -109,12 +109,7 @@ impl Secondary for Gradient {
         match (self.objective, self.mode) {
             (Objective::Manipulability, GradientMode::Analytic) => {
                 let terms = robot.jacobian_terms(q);
-                task_manipulability_gradient_from(
-                    &terms,
-                    &beam.task_jacobian(&terms.jacobian()),
-                    beam,
-                )
-                .1
+                task_manipulability_gradient_from(&terms, &beam.task_jacobian(&terms.jacobian()), beam).1
             }
             (Objective::Manipulability, GradientMode::Numeric) => {
                 robot.task_manipulability_gradient_numeric(q, beam, 1e-6)
@@ -123,18 +118,12 @@ impl Secondary for Gradient {
                 let limits = robot.joint_limits();
                 let n = q.len() as f64;
                 let w = |q: &[f64]| -> f64 {
-                    -q.iter()
-                        .zip(limits)
-                        .map(|(q, l)| ((q - l.mid()) / l.range()).powi(2))
-                        .sum::<f64>()
-                        / (2.0 * n)
+                    -q.iter().zip(limits).map(|(q, l)| ((q - l.mid()) / l.range()).powi(2)).sum::<f64>() / (2.0 * n)
                 };
                 match mode {
                     GradientMode::Analytic => DVector::from_iterator(
                         q.len(),
-                        q.iter()
-                            .zip(limits)
-                            .map(|(q, l)| -(q - l.mid()) / (n * l.range() * l.range())),
+                        q.iter().zip(limits).map(|(q, l)| -(q - l.mid()) / (n * l.range() * l.range())),
                     ),
                     GradientMode::Numeric => {
                         let mut qq = q.to_vec();
@@ -164,18 +153,8 @@ pub fn run(
     baseline: Option<&[f64]>,
     control: &mut Control,
 ) -> Result<(Run, NullspaceReport), Stopped> {
-    let mut gradient = Gradient {
-        objective: params.objective,
-        mode: params.gradient,
-    };
-    let (run, trace) = track(
-        problem,
-        q0,
-        closed_loop,
-        Some((&mut gradient, params.k0)),
-        baseline,
-        control,
-    )?;
+    let mut gradient = Gradient { objective: params.objective, mode: params.gradient };
+    let (run, trace) = track(problem, q0, closed_loop, Some((&mut gradient, params.k0)), baseline, control)?;
     let largest_gradient = trace.gradient.iter().copied().fold(0.0, f64::max);
     let largest_projected = trace.projected.iter().copied().fold(0.0, f64::max);
     let active = largest_projected > INACTIVE_RATIO * largest_gradient.max(1.0);

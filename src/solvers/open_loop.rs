@@ -5,9 +5,7 @@
 use nalgebra::DVector;
 
 use super::differential::{Damping, PseudoInverse, feed_forward};
-use super::{
-    Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped,
-};
+use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
 
 /// Integrates from `q0` (the configuration at point 0).
 pub fn run(problem: &Problem, q0: &[f64], control: &mut Control) -> Result<Run, Stopped> {
@@ -36,35 +34,18 @@ pub fn run(problem: &Problem, q0: &[f64], control: &mut Control) -> Result<Run, 
                     match PseudoInverse::new(&jt, &fallback) {
                         Some(p) => p,
                         None => {
-                            return Ok(Run {
-                                joints,
-                                per_step,
-                                outcome: Outcome::Diverged { index: i },
-                                notes,
-                            });
+                            return Ok(Run { joints, per_step, outcome: Outcome::Diverged { index: i }, notes });
                         }
                     }
                 }
             };
             q += pinv.apply(&v) * path.dt;
             if q.iter().any(|x| !x.is_finite()) {
-                return Ok(Run {
-                    joints,
-                    per_step,
-                    outcome: Outcome::Diverged { index: i },
-                    notes,
-                });
+                return Ok(Run { joints, per_step, outcome: Outcome::Diverged { index: i }, notes });
             }
             (reached, jacobian) = robot.pose_and_jacobian(q.as_slice());
         }
-        let m = per_step.record(
-            &path.poses[i],
-            &path.beams[i],
-            q.as_slice(),
-            &reached,
-            &jacobian,
-            problem.geometry,
-        );
+        let m = per_step.record(&path.poses[i], &path.beams[i], q.as_slice(), &reached, &jacobian, problem.geometry);
         joints.push(q.as_slice());
         control.step(&StepReport {
             method: Method::OpenLoop,
@@ -77,10 +58,5 @@ pub fn run(problem: &Problem, q0: &[f64], control: &mut Control) -> Result<Run, 
             projected_gradient_norm: None,
         })?;
     }
-    Ok(Run {
-        joints,
-        per_step,
-        outcome: Outcome::Completed,
-        notes,
-    })
+    Ok(Run { joints, per_step, outcome: Outcome::Completed, notes })
 }
