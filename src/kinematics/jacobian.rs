@@ -28,9 +28,17 @@ impl Robot {
     /// displacement, never as a difference of positions: the last column of the seed's arm
     /// (tool on the z6 axis) then has a linear part of exactly zero, as it should.
     pub fn pose_and_jacobian(&self, q: &[f64]) -> (Pose, Matrix6xX<f64>) {
+        let mut j = Matrix6xX::zeros(self.dof());
+        let pose = self.pose_and_jacobian_into(q, &mut j);
+        (pose, j)
+    }
+
+    /// [`pose_and_jacobian`](Self::pose_and_jacobian) into an existing 6 × dof matrix (the
+    /// solvers' loops reuse one, allocation-free).
+    pub fn pose_and_jacobian_into(&self, q: &[f64], j: &mut Matrix6xX<f64>) -> Pose {
         assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
+        assert_eq!(j.ncols(), self.dof(), "Jacobian buffer must have one column per joint");
         let n = self.dof();
-        let mut j = Matrix6xX::zeros(n);
         let mut t = *self.base();
         // Forward: axis z_{i−1} into the angular rows, the link's displacement into the linear
         // rows (overwritten by the backward pass).
@@ -47,7 +55,7 @@ impl Robot {
             let z: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
             j.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(&lever));
         }
-        (tool, j)
+        tool
     }
 
     /// The geometric Jacobian (6 × dof) in the world frame.
@@ -57,23 +65,33 @@ impl Robot {
 
     /// Axes, lever arms and tool pose (for the Jacobian and its derivatives).
     pub fn jacobian_terms(&self, q: &[f64]) -> JacobianTerms {
+        let mut terms = JacobianTerms {
+            axes: Vec::with_capacity(self.dof()),
+            levers: Vec::with_capacity(self.dof()),
+            tool: Pose::identity(),
+        };
+        self.jacobian_terms_into(q, &mut terms);
+        terms
+    }
+
+    /// [`jacobian_terms`](Self::jacobian_terms) into existing vectors.
+    pub fn jacobian_terms_into(&self, q: &[f64], terms: &mut JacobianTerms) {
         assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
-        let n = self.dof();
-        let mut axes = Vec::with_capacity(n);
-        let mut levers = Vec::with_capacity(n);
+        terms.axes.clear();
+        terms.levers.clear();
         let mut t = *self.base();
         for (link, &qi) in self.links().iter().zip(q) {
-            axes.push(t.rotation.column(2).into_owned());
+            terms.axes.push(t.rotation.column(2).into_owned());
             let (next, step) = link.apply_with_step(&t, qi);
-            levers.push(step);
+            terms.levers.push(step);
             t = next;
         }
         let mut lever = t.rotation * self.tool().translation;
-        for l in levers.iter_mut().rev() {
+        for l in terms.levers.iter_mut().rev() {
             lever += *l;
             *l = lever;
         }
-        JacobianTerms { axes, levers, tool: t.compose(self.tool()) }
+        terms.tool = t.compose(self.tool());
     }
 }
 
@@ -81,11 +99,16 @@ impl JacobianTerms {
     /// The geometric Jacobian (6 × dof) built from the terms.
     pub fn jacobian(&self) -> Matrix6xX<f64> {
         let mut j = Matrix6xX::zeros(self.axes.len());
+        self.jacobian_into(&mut j);
+        j
+    }
+
+    /// [`jacobian`](Self::jacobian) into an existing matrix.
+    pub fn jacobian_into(&self, j: &mut Matrix6xX<f64>) {
         for (i, (z, r)) in self.axes.iter().zip(&self.levers).enumerate() {
             j.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(r));
             j.fixed_view_mut::<3, 1>(3, i).copy_from(z);
         }
-        j
     }
 
     /// ∂J_c/∂q_k, the derivative of Jacobian column `c` with respect to joint `k`, as
@@ -145,9 +168,14 @@ impl BeamTask {
 
     /// The 5 × n task Jacobian `[J_v; u1ᵀ J_ω; u2ᵀ J_ω]`.
     pub fn task_jacobian(&self, j: &Matrix6xX<f64>) -> Matrix5xX<f64> {
-        let n = j.ncols();
-        let mut t = Matrix5xX::zeros(n);
-        for c in 0..n {
+        let mut t = Matrix5xX::zeros(j.ncols());
+        self.task_jacobian_into(j, &mut t);
+        t
+    }
+
+    /// [`task_jacobian`](Self::task_jacobian) into an existing 5 × n matrix.
+    pub fn task_jacobian_into(&self, j: &Matrix6xX<f64>, t: &mut Matrix5xX<f64>) {
+        for c in 0..j.ncols() {
             let w = Vector3::new(j[(3, c)], j[(4, c)], j[(5, c)]);
             t[(0, c)] = j[(0, c)];
             t[(1, c)] = j[(1, c)];
@@ -155,7 +183,6 @@ impl BeamTask {
             t[(3, c)] = self.u1.dot(&w);
             t[(4, c)] = self.u2.dot(&w);
         }
-        t
     }
 
     /// Projects a 6-vector twist-like error [linear; angular] onto the task's 5 rows.

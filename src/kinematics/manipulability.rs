@@ -4,10 +4,11 @@
 //! Gradient: with A = J Jᵀ, ∂w/∂q_k = (w/2)·tr(A⁻¹ ∂A/∂q_k) = w·tr(J⁺ ∂J/∂q_k), J⁺ = Jᵀ A⁻¹,
 //! and ∂J/∂q_k from [`JacobianTerms::column_derivative`] — no finite differences.
 
-use nalgebra::{DVector, Matrix5, Matrix6, Matrix6xX};
+use nalgebra::{DVector, Matrix6, Matrix6xX};
 
 use super::dh::Robot;
 use super::jacobian::{BeamTask, JacobianTerms};
+use super::linalg::{Cholesky5, gram5};
 
 /// Manipulability of the full 6-row Jacobian: |det J| for six joints, sqrt(det(J Jᵀ)) otherwise.
 pub fn full_manipulability(j: &Matrix6xX<f64>) -> f64 {
@@ -22,15 +23,8 @@ pub fn full_manipulability(j: &Matrix6xX<f64>) -> f64 {
 
 /// Manipulability of a 5-row task Jacobian, sqrt(det(J Jᵀ)).
 pub fn task_manipulability(jt: &nalgebra::Matrix5xX<f64>) -> f64 {
-    let a: Matrix5<f64> = jt * jt.transpose();
-    // A is symmetric positive semi-definite: a failed Cholesky means det ≈ 0.
-    match a.cholesky() {
-        Some(ch) => {
-            let l = ch.l_dirty();
-            (0..5).map(|i| l[(i, i)]).product::<f64>().abs()
-        }
-        None => 0.0,
-    }
+    // A = J Jᵀ is symmetric positive semi-definite: a failed Cholesky means det ≈ 0.
+    Cholesky5::new(&gram5(jt)).map_or(0.0, |ch| ch.sqrt_det())
 }
 
 impl Robot {
@@ -63,14 +57,12 @@ pub fn task_manipulability_gradient_from(
     task: &BeamTask,
 ) -> (f64, DVector<f64>) {
     let n = jt.ncols();
-    let a: Matrix5<f64> = jt * jt.transpose();
-    let Some(ch) = a.cholesky() else {
+    let Some(ch) = Cholesky5::new(&gram5(jt)) else {
         return (0.0, DVector::zeros(n));
     };
-    let l = ch.l_dirty();
-    let w = (0..5).map(|i| l[(i, i)]).product::<f64>().abs();
+    let w = ch.sqrt_det();
     // G = A⁻¹ J (5 × n), so tr(J⁺ ∂J_k) = Σ_c G[:, c] · ∂J_k[:, c].
-    let g = ch.solve(jt);
+    let g = ch.solve_columns(jt);
     let grad = DVector::from_fn(n, |k, _| {
         let mut tr = 0.0;
         for c in 0..n {

@@ -8,13 +8,15 @@
 //! - [`singularity`]: elbow, shoulder and wrist measures (seed §4);
 //! - [`inverse`]: the closed-form inverse, all 8 branches (seed §5.1);
 //! - [`angles`]: wrapping and unwrapping joint angles;
-//! - [`pose`]: rigid transforms.
+//! - [`pose`]: rigid transforms;
+//! - [`linalg`]: the 5×5 Cholesky and the null-space basis of the task Jacobian.
 
 pub mod angles;
 pub mod dh;
 pub mod forward;
 pub mod inverse;
 pub mod jacobian;
+pub mod linalg;
 pub mod manipulability;
 pub mod pose;
 pub mod singularity;

@@ -3,6 +3,7 @@
 
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
 use crate::kinematics::angles::{nearest, unwrap_configuration, wrapped_distance};
+use crate::kinematics::manipulability::task_manipulability;
 use crate::kinematics::{ArmGeometry, Configuration};
 
 /// A joint step larger than this between consecutive points (rad) is reported: at the path's
@@ -64,7 +65,8 @@ pub fn run(
             }
         }
         let (reached, jacobian) = robot.pose_and_jacobian(&q);
-        let m = per_step.record(target, &path.beams[i], &q, &reached, &jacobian, Some(geometry));
+        let manipulability = task_manipulability(&path.beams[i].task_jacobian(&jacobian));
+        let m = per_step.record(target, &path.beams[i], &q, &reached, manipulability, Some(geometry));
         joints.push(&q);
         control.step(&StepReport {
             method: Method::Analytic,

@@ -13,10 +13,11 @@
 //! The null-space method is this loop plus a joint velocity in the null space of J
 //! ([`Secondary`]); the refinement steps J⁺e are minimum-norm and so leave that motion alone.
 
-use nalgebra::{DVector, Matrix5xX, Matrix6xX, Vector5};
+use nalgebra::{DVector, Matrix5xX, Vector5};
 
-use super::differential::{Damping, PseudoInverse, feed_forward, task_error};
+use super::differential::{Damping, Evaluation, feed_forward, task_error};
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
+use crate::kinematics::jacobian::JacobianTerms;
 use crate::kinematics::{BeamTask, Pose, Robot};
 
 /// Parameters of the closed-loop method.
@@ -40,24 +41,17 @@ impl Default for ClosedLoopParams {
     }
 }
 
-/// Something that adds a null-space joint velocity at each point.
+/// Something that adds a null-space joint velocity at each point: the objective's gradient.
 pub trait Secondary {
-    /// The joint velocity q̇0 at `q` (before projection), and the objective's gradient for the
-    /// report. `terms` are the kinematics at `q`.
-    fn velocity(&mut self, robot: &Robot, q: &[f64], beam: &BeamTask) -> DVector<f64>;
-}
-
-/// The kinematics at one configuration, as the loop needs them.
-struct State {
-    reached: Pose,
-    jacobian: Matrix6xX<f64>,
-}
-
-impl State {
-    fn at(robot: &Robot, q: &DVector<f64>) -> Self {
-        let (reached, jacobian) = robot.pose_and_jacobian(q.as_slice());
-        Self { reached, jacobian }
-    }
+    /// ∇w at `q`, given the kinematics there (`terms` and the task Jacobian `jt` of `beam`).
+    fn gradient(
+        &mut self,
+        robot: &Robot,
+        q: &[f64],
+        terms: &JacobianTerms,
+        jt: &Matrix5xX<f64>,
+        beam: &BeamTask,
+    ) -> DVector<f64>;
 }
 
 /// Whether a task error is within tolerance: position (mm) and rotation (rad) norms.
@@ -69,7 +63,7 @@ fn converged(e: &Vector5<f64>, tolerance: f64) -> bool {
 
 /// What the tracker reports per point beyond the metrics (null-space method).
 pub(crate) struct NullspaceTrace {
-    /// |(I − J⁺J) q̇0| / k0 per point: the projected gradient norm.
+    /// |(I − J⁺J)∇w| per point: the projected gradient norm.
     pub projected: Vec<f64>,
     /// |∇w| per point.
     pub gradient: Vec<f64>,
@@ -81,8 +75,11 @@ pub fn run(problem: &Problem, q0: &[f64], params: &ClosedLoopParams, control: &m
 }
 
 /// The loop shared by closed loop and null space. `secondary` adds the null-space velocity
-/// with its gain `k0` folded in; `baseline` is the closed-loop manipulability per point, for
-/// the null-space step reports.
+/// (I − J⁺J)·k0·∇w with its gain `k0`; `baseline` is the closed-loop manipulability per point,
+/// for the null-space step reports.
+///
+/// Per point: predict from the previous point's evaluation (its J⁺ serves the prediction, its
+/// metrics and the null-space term), then Newton steps, each evaluating once.
 pub(crate) fn track(
     problem: &Problem,
     q0: &[f64],
@@ -97,21 +94,23 @@ pub(crate) fn track(
     let damping = Damping::for_robot(robot);
     let mut joints = JointPath::with_capacity(robot.dof(), n);
     let mut per_step = PerStep::with_capacity(n, problem.geometry.is_some());
-    let mut trace = NullspaceTrace { projected: Vec::new(), gradient: Vec::new() };
+    let mut trace = NullspaceTrace { projected: Vec::with_capacity(n), gradient: Vec::with_capacity(n) };
     let mut notes = Vec::new();
     let mut damped_noted = false;
     let mut unconverged = 0usize;
-
-    let mut q = DVector::from_column_slice(q0);
-    let mut state = State::at(robot, &q);
-    // Null-space velocity decided at the previous point (already projected).
-    let mut null_velocity: Option<DVector<f64>> = None;
-    let diverged = |joints, per_step, notes, index| {
-        Ok((
-            Run { joints, per_step, outcome: Outcome::Diverged { index }, notes },
-            NullspaceTrace { projected: Vec::new(), gradient: Vec::new() },
-        ))
+    let diverged = |joints, per_step, notes, trace, index| {
+        Ok((Run { joints, per_step, outcome: Outcome::Diverged { index }, notes }, trace))
     };
+
+    // The null-space gradient needs the Jacobian's terms; plain closed loop does not.
+    let mut state = Evaluation::new(robot, secondary.is_some());
+    let mut q = DVector::from_column_slice(q0);
+    state.update(robot, q.as_slice(), &path.beams[0], &damping);
+    // The null-space velocity decided at the previous point, already projected and scaled.
+    let mut null_velocity: Option<DVector<f64>> = None;
+    // Warm start for the refinement (see below) and a scratch copy of the prediction.
+    let mut correction = DVector::<f64>::zeros(robot.dof());
+    let mut predicted = DVector::<f64>::zeros(robot.dof());
 
     for i in 0..n {
         let (target, beam) = (&path.poses[i], &path.beams[i]);
@@ -119,29 +118,25 @@ pub(crate) fn track(
             let (prev_target, prev_beam) = (&path.poses[i - 1], &path.beams[i - 1]);
             let e = task_error(prev_target, prev_beam, &state.reached);
             let v = feed_forward(prev_target, target, prev_beam, path.dt);
-            let jt = prev_beam.task_jacobian(&state.jacobian);
-            let Some(pinv) = PseudoInverse::new(&jt, &damping) else {
-                return diverged(joints, per_step, notes, i);
-            };
-            if pinv.damped && !damped_noted {
-                notes.push(Note {
-                    index: i,
-                    code: "damped",
-                    message: "near a singularity: damped least squares in use".into(),
-                });
-                damped_noted = true;
+            if !state.add_pinv(&(v + e * params.gain), path.dt, &mut q) {
+                return diverged(joints, per_step, notes, trace, i);
             }
-            let mut qdot = pinv.apply(&(v + e * params.gain));
             if let Some(nv) = null_velocity.take() {
-                qdot += nv;
+                q.axpy(path.dt, &nv, 1.0);
             }
-            q += qdot * path.dt;
+            // The Newton correction the previous point needed is the second-order residue of
+            // the Euler step, which varies smoothly along the path: adding it as a warm start
+            // leaves one Newton step instead of two at most points.
+            if params.refine {
+                q += &correction;
+            }
             if q.iter().any(|x| !x.is_finite()) {
-                return diverged(joints, per_step, notes, i);
+                return diverged(joints, per_step, notes, trace, i);
             }
-            state = State::at(robot, &q);
+            state.update(robot, q.as_slice(), beam, &damping);
         }
         if params.refine {
+            predicted.copy_from(&q);
             let mut ok = false;
             for _ in 0..=params.max_iterations {
                 let e = task_error(target, beam, &state.reached);
@@ -149,19 +144,19 @@ pub(crate) fn track(
                     ok = true;
                     break;
                 }
-                let jt: Matrix5xX<f64> = beam.task_jacobian(&state.jacobian);
-                let Some(pinv) = PseudoInverse::new(&jt, &damping) else {
+                if !state.add_pinv(&e, 1.0, &mut q) {
                     break;
-                };
-                q += pinv.apply(&e);
-                if q.iter().any(|x| !x.is_finite()) {
-                    return diverged(joints, per_step, notes, i);
                 }
-                state = State::at(robot, &q);
+                if q.iter().any(|x| !x.is_finite()) {
+                    return diverged(joints, per_step, notes, trace, i);
+                }
+                state.update(robot, q.as_slice(), beam, &damping);
             }
+            correction.copy_from(&q);
+            correction -= &predicted;
             if !ok {
                 unconverged += 1;
-                if unconverged <= 1 {
+                if unconverged == 1 {
                     notes.push(Note {
                         index: i,
                         code: "not_converged",
@@ -173,19 +168,27 @@ pub(crate) fn track(
                 }
             }
         }
-        let m = per_step.record(target, beam, q.as_slice(), &state.reached, &state.jacobian, problem.geometry);
-        let mut projected_norm = None;
-        if let Some((sec, k0)) = secondary.as_mut() {
-            let g = sec.velocity(robot, q.as_slice(), beam);
-            let jt = beam.task_jacobian(&state.jacobian);
-            if let Some(pinv) = PseudoInverse::new(&jt, &damping) {
-                let pg = pinv.project_null(&g);
-                trace.projected.push(pg.norm());
-                trace.gradient.push(g.norm());
-                projected_norm = Some(pg.norm());
-                null_velocity = Some(pg * *k0);
-            }
+        if state.damped && !damped_noted {
+            notes.push(Note {
+                index: i,
+                code: "damped",
+                message: "near a singularity: damped least squares in use".into(),
+            });
+            damped_noted = true;
         }
+        let mut projected_norm = None;
+        if let Some((sec, k0)) = secondary.as_mut()
+            && let Some(terms) = state.terms()
+            && state.invertible()
+        {
+            let g = sec.gradient(robot, q.as_slice(), terms, &state.jt, beam);
+            let pg = state.project_null(&g);
+            trace.projected.push(pg.norm());
+            trace.gradient.push(g.norm());
+            projected_norm = Some(pg.norm());
+            null_velocity = Some(pg * *k0);
+        }
+        let m = per_step.record(target, beam, q.as_slice(), &state.reached, state.manipulability, problem.geometry);
         joints.push(q.as_slice());
         control.step(&StepReport {
             method,
@@ -220,18 +223,15 @@ pub fn solve_pose(
 ) -> (Vec<f64>, bool) {
     let damping = Damping::for_robot(robot);
     let mut q = DVector::from_column_slice(q);
+    let mut state = Evaluation::new(robot, false);
     for _ in 0..max_iterations {
-        let (reached, j) = robot.pose_and_jacobian(q.as_slice());
-        let e = task_error(target, beam, &reached);
+        state.update(robot, q.as_slice(), beam, &damping);
+        let e = task_error(target, beam, &state.reached);
         if converged(&e, tolerance) {
             return (q.as_slice().to_vec(), true);
         }
-        let jt = beam.task_jacobian(&j);
-        let Some(pinv) = PseudoInverse::new(&jt, &damping) else {
-            break;
-        };
-        // Limit the step so a far start does not overshoot wildly (LM-like trust region).
-        let mut dq = pinv.apply(&e);
+        let Some(mut dq) = state.pinv(&e) else { break };
+        // Limit the step so a far start does not overshoot wildly (a crude trust region).
         let norm = dq.amax();
         if norm > 0.5 {
             dq *= 0.5 / norm;
@@ -241,7 +241,7 @@ pub fn solve_pose(
             break;
         }
     }
-    let (reached, _) = robot.pose_and_jacobian(q.as_slice());
-    let ok = converged(&task_error(target, beam, &reached), tolerance);
+    state.update(robot, q.as_slice(), beam, &damping);
+    let ok = converged(&task_error(target, beam, &state.reached), tolerance);
     (q.as_slice().to_vec(), ok)
 }

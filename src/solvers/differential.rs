@@ -2,8 +2,10 @@
 //! feed-forward velocity between two path points, the (damped) right pseudo-inverse
 //! J⁺ = Jᵀ(JJᵀ + λ²I)⁻¹ of the 5-row task Jacobian, and the null-space projection.
 
-use nalgebra::{DVector, Matrix5, Matrix5xX, Vector3, Vector5};
+use nalgebra::{DVector, Matrix5, Matrix5xX, Matrix6xX, Vector3, Vector5};
 
+use crate::kinematics::jacobian::JacobianTerms;
+use crate::kinematics::linalg::{Cholesky5, NullSpace, gram5};
 use crate::kinematics::{BeamTask, Pose, Robot};
 
 /// The 5-vector task error of `reached` against `desired`: position p_d − p (mm), then the
@@ -62,50 +64,102 @@ impl Damping {
     }
 }
 
-/// A factorised pseudo-inverse of one task Jacobian: applies J⁺ and the null-space projector
-/// without forming n×n matrices.
-pub struct PseudoInverse<'a> {
-    jt: &'a Matrix5xX<f64>,
-    chol: nalgebra::Cholesky<f64, nalgebra::U5>,
-    /// Task manipulability sqrt(det(J Jᵀ)) (undamped).
+/// The kinematics at one configuration as the differential methods use them — the reached
+/// pose, the geometric and task Jacobians, and the factorised J Jᵀ (+ λ²I near singularities)
+/// that applies J⁺ = Jᵀ(J Jᵀ + λ²I)⁻¹ — in buffers reused from point to point, so the solver
+/// loops do not allocate.
+pub struct Evaluation {
+    /// Tool pose at q.
+    pub reached: Pose,
+    /// Geometric Jacobian at q (6 × dof).
+    pub jacobian: Matrix6xX<f64>,
+    /// Task Jacobian of the point's beam (5 × dof).
+    pub jt: Matrix5xX<f64>,
+    /// Task manipulability sqrt(det(J Jᵀ)), undamped (0 when singular).
     pub manipulability: f64,
     /// Whether damping was applied (λ > 0).
     pub damped: bool,
+    /// The factor of J Jᵀ + λ²I; `None` when it is not positive definite.
+    chol: Option<Cholesky5>,
+    /// Axes and levers, kept when the caller needs the Jacobian's derivatives.
+    terms: Option<JacobianTerms>,
 }
 
-impl<'a> PseudoInverse<'a> {
-    /// Factorises J Jᵀ (+ λ²I when w is below the damping threshold). `None` when even the
-    /// damped matrix is not positive definite (a singular J with damping off).
-    pub fn new(jt: &'a Matrix5xX<f64>, damping: &Damping) -> Option<Self> {
-        let a: Matrix5<f64> = jt * jt.transpose();
-        let (w, undamped) = match a.cholesky() {
-            Some(ch) => {
-                let l = ch.l_dirty();
-                ((0..5).map(|i| l[(i, i)]).product::<f64>().abs(), Some(ch))
+impl Evaluation {
+    /// Buffers for a robot; `with_terms` keeps the Jacobian's terms (for ∇w).
+    pub fn new(robot: &Robot, with_terms: bool) -> Self {
+        let n = robot.dof();
+        Self {
+            reached: Pose::identity(),
+            jacobian: Matrix6xX::zeros(n),
+            jt: Matrix5xX::zeros(n),
+            manipulability: 0.0,
+            damped: false,
+            chol: None,
+            terms: with_terms.then(|| robot.jacobian_terms(&vec![0.0; n])),
+        }
+    }
+
+    /// Evaluates at `q` for the task `beam` with `damping`.
+    pub fn update(&mut self, robot: &Robot, q: &[f64], beam: &BeamTask, damping: &Damping) {
+        match self.terms.as_mut() {
+            Some(terms) => {
+                robot.jacobian_terms_into(q, terms);
+                terms.jacobian_into(&mut self.jacobian);
+                self.reached = terms.tool;
             }
-            None => (0.0, None),
-        };
-        if w >= damping.threshold && undamped.is_some() && w > 0.0 {
-            return undamped.map(|chol| Self { jt, chol, manipulability: w, damped: false });
+            None => self.reached = robot.pose_and_jacobian_into(q, &mut self.jacobian),
         }
-        if damping.lambda_max <= 0.0 {
-            return undamped.map(|chol| Self { jt, chol, manipulability: w, damped: false });
+        beam.task_jacobian_into(&self.jacobian, &mut self.jt);
+        self.factor(damping);
+    }
+
+    /// (Re)factorises J Jᵀ with `damping`: λ² = λ_max²·(1 − (w/w₀)²) below w₀.
+    pub fn factor(&mut self, damping: &Damping) {
+        let a = gram5(&self.jt);
+        let undamped = Cholesky5::new(&a);
+        self.manipulability = undamped.map_or(0.0, |c| c.sqrt_det());
+        self.damped = false;
+        self.chol = undamped;
+        if (undamped.is_some() && self.manipulability >= damping.threshold) || damping.lambda_max <= 0.0 {
+            return;
         }
-        let ratio = if damping.threshold > 0.0 { w / damping.threshold } else { 0.0 };
+        let ratio = if damping.threshold > 0.0 { self.manipulability / damping.threshold } else { 0.0 };
         let lambda2 = damping.lambda_max * damping.lambda_max * (1.0 - ratio * ratio).max(0.0);
-        let chol = (a + Matrix5::identity() * lambda2).cholesky()?;
-        Some(Self { jt, chol, manipulability: w, damped: lambda2 > 0.0 })
+        self.chol = Cholesky5::new(&(a + Matrix5::identity() * lambda2));
+        self.damped = lambda2 > 0.0 && self.chol.is_some();
     }
 
-    /// J⁺ v.
-    pub fn apply(&self, v: &Vector5<f64>) -> DVector<f64> {
-        self.jt.transpose() * self.chol.solve(v)
+    /// Whether J⁺ can be applied.
+    pub fn invertible(&self) -> bool {
+        self.chol.is_some()
     }
 
-    /// (I − J⁺J) g: the component of `g` that leaves the task unchanged (to first order).
+    /// out += scale · J⁺ v; false (and `out` untouched) when J Jᵀ is singular.
+    #[inline]
+    pub fn add_pinv(&self, v: &Vector5<f64>, scale: f64, out: &mut DVector<f64>) -> bool {
+        let Some(chol) = &self.chol else { return false };
+        let y = chol.solve(v);
+        out.gemv_tr(scale, &self.jt, &y, 1.0);
+        true
+    }
+
+    /// J⁺ v (allocates; for tests and one-off use).
+    pub fn pinv(&self, v: &Vector5<f64>) -> Option<DVector<f64>> {
+        let mut out = DVector::zeros(self.jt.ncols());
+        self.add_pinv(v, 1.0, &mut out).then_some(out)
+    }
+
+    /// (I − J⁺J) g: the component of `g` that leaves the task unchanged, by an orthonormal
+    /// null-space basis (see [`NullSpace`] for why not by subtraction). With damping active
+    /// this is still the projector of the undamped J.
     pub fn project_null(&self, g: &DVector<f64>) -> DVector<f64> {
-        let jg: Vector5<f64> = self.jt * g;
-        g - self.apply(&jg)
+        NullSpace::new(&self.jt).project(g)
+    }
+
+    /// The Jacobian's terms, if kept.
+    pub fn terms(&self) -> Option<&JacobianTerms> {
+        self.terms.as_ref()
     }
 }
 
@@ -116,14 +170,15 @@ mod tests {
     use std::f64::consts::PI;
 
     #[test]
-    fn pseudo_inverse_is_a_right_inverse_and_projector_annihilates() {
+    fn pinv_is_a_right_inverse_and_projector_annihilates() {
         let robot = Robot::seed_arm().with_tool(Pose::from_translation(Vector3::new(30.0, 0.0, 0.0)));
         let q = [0.3, 0.8, 0.4, -0.6, -1.1, 0.7];
         let task = BeamTask::vertical();
-        let jt = task.task_jacobian(&robot.jacobian(&q));
-        let p = PseudoInverse::new(&jt, &Damping::none()).unwrap();
+        let mut p = Evaluation::new(&robot, false);
+        p.update(&robot, &q, &task, &Damping::none());
+        let jt = p.jt.clone();
         let v = Vector5::new(1.0, -2.0, 0.5, 0.01, -0.02);
-        let x = p.apply(&v);
+        let x = p.pinv(&v).unwrap();
         assert!((&jt * &x - v).amax() < 1e-12);
         let g = DVector::from_vec(vec![1.0, 2.0, -1.0, 0.5, 0.3, -0.7]);
         let pg = p.project_null(&g);

@@ -5,9 +5,6 @@
 //! Solvers record a point with the pose and Jacobian they already computed for it, so the
 //! metrics cost no extra kinematics on the hot path.
 
-use nalgebra::Matrix6xX;
-
-use crate::kinematics::manipulability::task_manipulability;
 use crate::kinematics::pose::angle_between;
 use crate::kinematics::{ArmGeometry, BeamTask, Pose};
 
@@ -92,20 +89,21 @@ impl PerStep {
         }
     }
 
-    /// Records one point: `reached` and `jacobian` are the kinematics at `q`.
+    /// Records one point: `reached` is the tool pose at `q` and `manipulability` its task
+    /// manipulability (the solvers have both at hand).
     pub fn record(
         &mut self,
         desired: &Pose,
         beam: &BeamTask,
         q: &[f64],
         reached: &Pose,
-        jacobian: &Matrix6xX<f64>,
+        manipulability: f64,
         geometry: Option<&ArmGeometry>,
     ) -> PointMetrics {
         let m = PointMetrics {
             position_error: (desired.translation - reached.translation).norm(),
             orientation_error: angle_between(&reached.rotation.column(2).into_owned(), &beam.beam),
-            manipulability: task_manipulability(&beam.task_jacobian(jacobian)),
+            manipulability,
         };
         self.position_error.push(m.position_error);
         self.orientation_error.push(m.orientation_error);

@@ -153,11 +153,15 @@ impl<'a> Control<'a> {
     pub fn step(&mut self, report: &StepReport) -> Result<(), Stopped> {
         let started = Instant::now();
         let flow = (self.progress)(report);
-        self.in_callback += started.elapsed();
+        let now = Instant::now();
+        self.in_callback += now - started;
         if flow == Flow::Stop {
             return Err(Stopped::Cancelled);
         }
-        self.check_deadline()
+        match self.deadline {
+            Some(d) if now >= d => Err(Stopped::Deadline),
+            _ => Ok(()),
+        }
     }
 
     /// `Err` once the deadline has passed.

@@ -13,10 +13,11 @@
 //! same effect k0 scales as 1/(N·dt) — halve it when the path takes twice as long (seed §5.3.1:
 //! "for high values of n, k0 should be smaller").
 
-use nalgebra::DVector;
+use nalgebra::{DVector, Matrix5xX};
 
 use super::closed_loop::{ClosedLoopParams, Secondary, track};
 use super::{Control, Problem, Run, Stats, Stopped};
+use crate::kinematics::jacobian::JacobianTerms;
 use crate::kinematics::manipulability::task_manipulability_gradient_from;
 use crate::kinematics::{BeamTask, Robot};
 
@@ -105,12 +106,16 @@ struct Gradient {
 }
 
 impl Secondary for Gradient {
-    fn velocity(&mut self, robot: &Robot, q: &[f64], beam: &BeamTask) -> DVector<f64> {
+    fn gradient(
+        &mut self,
+        robot: &Robot,
+        q: &[f64],
+        terms: &JacobianTerms,
+        jt: &Matrix5xX<f64>,
+        beam: &BeamTask,
+    ) -> DVector<f64> {
         match (self.objective, self.mode) {
-            (Objective::Manipulability, GradientMode::Analytic) => {
-                let terms = robot.jacobian_terms(q);
-                task_manipulability_gradient_from(&terms, &beam.task_jacobian(&terms.jacobian()), beam).1
-            }
+            (Objective::Manipulability, GradientMode::Analytic) => task_manipulability_gradient_from(terms, jt, beam).1,
             (Objective::Manipulability, GradientMode::Numeric) => {
                 robot.task_manipulability_gradient_numeric(q, beam, 1e-6)
             }

@@ -4,7 +4,7 @@
 
 use nalgebra::DVector;
 
-use super::differential::{Damping, PseudoInverse, feed_forward};
+use super::differential::{Damping, Evaluation, feed_forward};
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
 
 /// Integrates from `q0` (the configuration at point 0).
@@ -14,38 +14,36 @@ pub fn run(problem: &Problem, q0: &[f64], control: &mut Control) -> Result<Run, 
     let mut joints = JointPath::with_capacity(robot.dof(), n);
     let mut per_step = PerStep::with_capacity(n, problem.geometry.is_some());
     let mut notes = Vec::new();
-    let mut q = DVector::from_column_slice(q0);
-    let (mut reached, mut jacobian) = robot.pose_and_jacobian(q.as_slice());
+    let exact = Damping::none();
     let fallback = Damping::for_robot(robot);
+    let mut q = DVector::from_column_slice(q0);
+    // The seed's undamped inverse; damping only where J Jᵀ cannot be inverted at all.
+    let mut state = Evaluation::new(robot, false);
+    state.update(robot, q.as_slice(), &path.beams[0], &exact);
     for i in 0..n {
         if i > 0 {
-            let beam = &path.beams[i - 1];
-            let v = feed_forward(&path.poses[i - 1], &path.poses[i], beam, path.dt);
-            let jt = beam.task_jacobian(&jacobian);
-            // The seed's undamped inverse; damping only where JJᵀ cannot be inverted at all.
-            let pinv = match PseudoInverse::new(&jt, &Damping::none()) {
-                Some(p) => p,
-                None => {
-                    notes.push(Note {
-                        index: i,
-                        code: "singular",
-                        message: "J Jᵀ is singular; damped inverse used".into(),
-                    });
-                    match PseudoInverse::new(&jt, &fallback) {
-                        Some(p) => p,
-                        None => {
-                            return Ok(Run { joints, per_step, outcome: Outcome::Diverged { index: i }, notes });
-                        }
-                    }
-                }
-            };
-            q += pinv.apply(&v) * path.dt;
-            if q.iter().any(|x| !x.is_finite()) {
+            let v = feed_forward(&path.poses[i - 1], &path.poses[i], &path.beams[i - 1], path.dt);
+            if !state.invertible() {
+                notes.push(Note {
+                    index: i,
+                    code: "singular",
+                    message: "J Jᵀ is singular; damped inverse used".into(),
+                });
+                state.factor(&fallback);
+            }
+            if !state.add_pinv(&v, path.dt, &mut q) || q.iter().any(|x| !x.is_finite()) {
                 return Ok(Run { joints, per_step, outcome: Outcome::Diverged { index: i }, notes });
             }
-            (reached, jacobian) = robot.pose_and_jacobian(q.as_slice());
+            state.update(robot, q.as_slice(), &path.beams[i], &exact);
         }
-        let m = per_step.record(&path.poses[i], &path.beams[i], q.as_slice(), &reached, &jacobian, problem.geometry);
+        let m = per_step.record(
+            &path.poses[i],
+            &path.beams[i],
+            q.as_slice(),
+            &state.reached,
+            state.manipulability,
+            problem.geometry,
+        );
         joints.push(q.as_slice());
         control.step(&StepReport {
             method: Method::OpenLoop,

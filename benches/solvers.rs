@@ -1,0 +1,42 @@
+//! The default task in the library: path generation, each method, and all four together.
+//! Targets (DESIGN.md): each method ≤ 300 µs, all four ≤ 1 ms. Anchors: the seed's MATLAB
+//! 0.79 s / 0.52 s / 8.62 s / ~100× open loop; Robotics Toolbox for Python (bench/rtb).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use laserkin::kinematics::Pose;
+use laserkin::solve::{SolveSpec, solve};
+use laserkin::solvers::{Flow, Method};
+use nalgebra::Vector3;
+
+fn spec_with(methods: &[Method]) -> SolveSpec {
+    let mut s = SolveSpec::default_task();
+    s.methods = methods.to_vec();
+    s.methods_explicit = true;
+    s
+}
+
+fn solvers(c: &mut Criterion) {
+    let spec = SolveSpec::default_task();
+    c.bench_function("path_default_300_points", |b| b.iter(|| black_box(&spec.path).build()));
+    for m in Method::ALL {
+        let s = spec_with(&[m]);
+        c.bench_function(&format!("solve_{}", m.name()), |b| {
+            b.iter(|| solve(black_box(&s), &mut |_| Flow::Continue, None).unwrap())
+        });
+    }
+    c.bench_function("solve_all_four", |b| b.iter(|| solve(black_box(&spec), &mut |_| Flow::Continue, None).unwrap()));
+    let mut nozzle = spec_with(&[Method::Nullspace]);
+    nozzle.robot = nozzle.robot.with_tool(Pose::from_translation(Vector3::new(30.0, 0.0, 0.0)));
+    c.bench_function("solve_nullspace_nozzle_offset", |b| {
+        b.iter(|| solve(black_box(&nozzle), &mut |_| Flow::Continue, None).unwrap())
+    });
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(3));
+    targets = solvers
+}
+criterion_main!(benches);

@@ -1,0 +1,217 @@
+//! Small dense linear algebra for the 5-row task Jacobian, written out for its fixed size:
+//! a Cholesky factorisation of the 5×5 J Jᵀ (nalgebra's generic one showed up as a quarter of
+//! the closed loop's time) and an orthonormal basis of J's null space by Householder QR of Jᵀ.
+
+use nalgebra::{DVector, Matrix5, Matrix5xX, Vector5};
+
+/// L Lᵀ = A for a symmetric positive definite 5×5 A.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cholesky5 {
+    /// Lower triangle, row-major; the upper part is unused.
+    l: [[f64; 5]; 5],
+}
+
+impl Cholesky5 {
+    /// Factorises `a` (only its lower triangle is read). `None` unless every pivot is positive.
+    #[inline]
+    pub fn new(a: &Matrix5<f64>) -> Option<Self> {
+        let mut l = [[0.0; 5]; 5];
+        for j in 0..5 {
+            let mut d = a[(j, j)];
+            for k in 0..j {
+                d -= l[j][k] * l[j][k];
+            }
+            if d <= 0.0 || !d.is_finite() {
+                return None;
+            }
+            let d = d.sqrt();
+            l[j][j] = d;
+            let inv = 1.0 / d;
+            for i in j + 1..5 {
+                let mut s = a[(i, j)];
+                for k in 0..j {
+                    s -= l[i][k] * l[j][k];
+                }
+                l[i][j] = s * inv;
+            }
+        }
+        Some(Self { l })
+    }
+
+    /// sqrt(det A) = Π L_ii — the manipulability when A = J Jᵀ.
+    #[inline]
+    pub fn sqrt_det(&self) -> f64 {
+        (0..5).map(|i| self.l[i][i]).product()
+    }
+
+    /// A⁻¹ b.
+    #[inline]
+    pub fn solve(&self, b: &Vector5<f64>) -> Vector5<f64> {
+        let l = &self.l;
+        let mut y = [0.0; 5];
+        for i in 0..5 {
+            let mut s = b[i];
+            for (k, yk) in y.iter().enumerate().take(i) {
+                s -= l[i][k] * yk;
+            }
+            y[i] = s / l[i][i];
+        }
+        let mut x = Vector5::zeros();
+        for i in (0..5).rev() {
+            let mut s = y[i];
+            for k in i + 1..5 {
+                s -= l[k][i] * x[k];
+            }
+            x[i] = s / l[i][i];
+        }
+        x
+    }
+
+    /// A⁻¹ B for every column of B.
+    pub fn solve_columns(&self, b: &Matrix5xX<f64>) -> Matrix5xX<f64> {
+        let mut out = Matrix5xX::zeros(b.ncols());
+        for c in 0..b.ncols() {
+            let x = self.solve(&b.fixed_view::<5, 1>(0, c).into_owned());
+            out.set_column(c, &x);
+        }
+        out
+    }
+}
+
+/// J Jᵀ for a 5-row J, exploiting symmetry.
+#[inline]
+pub fn gram5(j: &Matrix5xX<f64>) -> Matrix5<f64> {
+    let mut a = Matrix5::zeros();
+    for c in 0..j.ncols() {
+        let col = j.fixed_view::<5, 1>(0, c);
+        for r in 0..5 {
+            let v = col[r];
+            for k in 0..=r {
+                a[(r, k)] += v * col[k];
+            }
+        }
+    }
+    for r in 0..5 {
+        for k in r + 1..5 {
+            a[(r, k)] = a[(k, r)];
+        }
+    }
+    a
+}
+
+/// An orthonormal basis N (n × (n−5)) of the null space of a 5 × n J of full row rank, by
+/// Householder QR of Jᵀ: the last n−5 columns of Q.
+///
+/// Projecting with N Nᵀ g instead of g − J⁺J g avoids subtracting two vectors of the size of g:
+/// when g lies almost entirely in J's row space (the seed's manipulability gradient, |g| ≈ 2e6,
+/// projected part ≈ 0), the subtraction leaves a rounding residue of several eps·|g|.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NullSpace {
+    basis: Vec<DVector<f64>>,
+}
+
+impl NullSpace {
+    /// The basis for `j` (n ≥ 5 columns); empty when n ≤ 5.
+    pub fn new(j: &Matrix5xX<f64>) -> Self {
+        let n = j.ncols();
+        if n <= 5 {
+            return Self { basis: Vec::new() };
+        }
+        // a = Jᵀ (n × 5), reduced column by column; the reflectors v_k are kept.
+        let mut a: Vec<[f64; 5]> = (0..n).map(|r| std::array::from_fn(|c| j[(c, r)])).collect();
+        let mut reflectors: Vec<Vec<f64>> = Vec::with_capacity(5);
+        for k in 0..5 {
+            let norm = (k..n).map(|r| a[r][k] * a[r][k]).sum::<f64>().sqrt();
+            let mut v: Vec<f64> = (0..n).map(|r| if r >= k { a[r][k] } else { 0.0 }).collect();
+            let alpha = if a[k][k] > 0.0 { -norm } else { norm };
+            v[k] -= alpha;
+            let vnorm2: f64 = v.iter().map(|x| x * x).sum();
+            if vnorm2 > 0.0 {
+                for c in k..5 {
+                    let dot: f64 = (k..n).map(|r| v[r] * a[r][c]).sum();
+                    let f = 2.0 * dot / vnorm2;
+                    for r in k..n {
+                        a[r][c] -= f * v[r];
+                    }
+                }
+            }
+            reflectors.push(v);
+        }
+        // Q e_j = H_1 ⋯ H_5 e_j for j = 5..n.
+        let basis = (5..n)
+            .map(|col| {
+                let mut x = DVector::zeros(n);
+                x[col] = 1.0;
+                for v in reflectors.iter().rev() {
+                    let vnorm2: f64 = v.iter().map(|x| x * x).sum();
+                    if vnorm2 > 0.0 {
+                        let dot: f64 = v.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
+                        let f = 2.0 * dot / vnorm2;
+                        for (xi, vi) in x.iter_mut().zip(v) {
+                            *xi -= f * vi;
+                        }
+                    }
+                }
+                x
+            })
+            .collect();
+        Self { basis }
+    }
+
+    /// N Nᵀ g.
+    pub fn project(&self, g: &DVector<f64>) -> DVector<f64> {
+        let mut out = DVector::zeros(g.len());
+        for b in &self.basis {
+            out.axpy(b.dot(g), b, 1.0);
+        }
+        out
+    }
+
+    /// The dimension of the null space.
+    pub fn dim(&self) -> usize {
+        self.basis.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(n: usize) -> Matrix5xX<f64> {
+        // Well conditioned: a dominant diagonal plus a deterministic perturbation.
+        Matrix5xX::from_fn(n, |r, c| if r == c { 3.0 } else { 0.0 } + 0.5 * ((r * 7 + c * 3) as f64 * 0.37).sin())
+    }
+
+    #[test]
+    fn cholesky_solves_and_gives_the_determinant() {
+        let j = sample(7);
+        let a = gram5(&j);
+        assert!((a - &j * j.transpose()).amax() < 1e-12);
+        let ch = Cholesky5::new(&a).unwrap();
+        let b = Vector5::new(1.0, -2.0, 3.0, 0.5, -0.25);
+        assert!((a * ch.solve(&b) - b).amax() < 1e-10);
+        let det = a.determinant();
+        assert!((ch.sqrt_det() - det.sqrt()).abs() < 1e-9 * det.sqrt());
+        assert!(Cholesky5::new(&Matrix5::zeros()).is_none());
+    }
+
+    #[test]
+    fn null_space_is_orthonormal_and_annihilated() {
+        for n in [6, 7, 9] {
+            let j = sample(n);
+            let ns = NullSpace::new(&j);
+            assert_eq!(ns.dim(), n - 5);
+            for (i, b) in ns.basis.iter().enumerate() {
+                assert!((&j * b).amax() < 1e-12);
+                for (k, c) in ns.basis.iter().enumerate() {
+                    let want = if i == k { 1.0 } else { 0.0 };
+                    assert!((b.dot(c) - want).abs() < 1e-14);
+                }
+            }
+            let g = DVector::from_fn(n, |i, _| (i as f64 + 1.0).ln());
+            let p = ns.project(&g);
+            assert!((&j * &p).amax() < 1e-12);
+            assert!((ns.project(&p) - &p).amax() < 1e-14);
+        }
+    }
+}
