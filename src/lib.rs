@@ -1,5 +1,10 @@
+pub mod api;
+pub mod cli;
+pub mod config;
 pub mod error;
 pub mod kinematics;
 pub mod path;
+pub mod server;
 pub mod solve;
 pub mod solvers;
+pub mod telemetry;

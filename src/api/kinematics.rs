@@ -1,0 +1,230 @@
+//! `POST /fk` and `POST /ik`: forward kinematics with the Jacobian, manipulability and
+//! singularity measures of one configuration, and every closed-form branch of one pose.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::json::opt_object;
+use super::problem::ApiError;
+use super::request::{ElbowName, Matrix4, Robot, ShoulderName, WristName, pose_from_wire, robot_or_default};
+use crate::error::FieldError;
+use crate::kinematics::manipulability::{full_manipulability, task_manipulability};
+use crate::kinematics::{self as kin, ArmGeometry, BeamTask};
+
+/// Largest accepted |q|, rad: beyond it sin and cos have lost every digit of the fraction of a
+/// turn, so the answer would be noise.
+const MAX_JOINT_VALUE: f64 = 1e6;
+/// Largest accepted target translation, mm (the robot model's own bound).
+const MAX_TRANSLATION: f64 = 1e6;
+
+/// A configuration to evaluate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"q": [0.1, 0.5, 1.2, 0.0, -0.7, 0.3]}))]
+pub struct FkRequest {
+    /// The arm. Omitted: the seed's arm.
+    #[serde(default, deserialize_with = "opt_object")]
+    pub robot: Option<Robot>,
+    /// Joint values, rad, one per joint.
+    pub q: Vec<f64>,
+    /// Beam direction for the task manipulability, [x, y, z] in the world (normalised here).
+    /// Omitted: straight down, [0, 0, −1].
+    #[serde(default)]
+    pub beam: Option<[f64; 3]>,
+}
+
+/// Forward kinematics of one configuration.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct FkResponse {
+    /// The tool pose in the world, 4×4 row-major, mm.
+    #[schema(value_type = Vec<Vec<f64>>)]
+    pub pose: Matrix4,
+    /// Geometric Jacobian in the world frame: 6 rows (vx vy vz ωx ωy ωz) of one column per
+    /// joint, mm/rad and 1.
+    pub jacobian: Vec<Vec<f64>>,
+    /// Every frame in the world, 4×4 row-major: frame 0 (the base), the frame after each
+    /// joint, then the tool frame (joints + 2 poses).
+    #[schema(value_type = Vec<Vec<Vec<f64>>>)]
+    pub frames: Vec<Matrix4>,
+    /// Manipulability of the full and of the 5-row task Jacobian.
+    pub manipulability: ManipulabilityEntry,
+    /// Singularity measures (0 = singular); null for arms outside the closed-form family.
+    pub singularity: Option<SingularityEntry>,
+}
+
+/// Yoshikawa manipulability sqrt(det(J Jᵀ)).
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+pub struct ManipulabilityEntry {
+    /// Of the 6-row Jacobian (|det J| for six joints).
+    pub full: f64,
+    /// Of the 5-row task Jacobian of the beam (the rotation about the beam dropped).
+    pub task: f64,
+}
+
+/// The three singularity measures of the seed's arm family (seed §4).
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+pub struct SingularityEntry {
+    /// |cos θ3|: 0 with the forearm outstretched or folded.
+    pub elbow: f64,
+    /// Wrist-centre distance from the base axis, mm.
+    pub shoulder: f64,
+    /// |sin θ5|: 0 with wrist axes 4 and 6 aligned.
+    pub wrist: f64,
+}
+
+/// A tool pose to invert.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"pose": [[1, 0, 0, 100], [0, -1, 0, 50], [0, 0, -1, -50], [0, 0, 0, 1]]}))]
+pub struct IkRequest {
+    /// The arm; it must belong to the seed's family (spherical wrist, shoulder on the base
+    /// axis). Omitted: the seed's arm.
+    #[serde(default, deserialize_with = "opt_object")]
+    pub robot: Option<Robot>,
+    /// The tool pose in the world, 4×4 row-major, mm.
+    #[schema(value_type = Vec<Vec<f64>>)]
+    pub pose: Matrix4,
+}
+
+/// Every closed-form branch of a pose.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct IkResponse {
+    /// All 8 branches (shoulder × elbow × wrist), each verified by forward kinematics.
+    pub solutions: Vec<IkSolutionEntry>,
+}
+
+/// One verified branch.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct IkSolutionEntry {
+    /// The branch.
+    pub configuration: BranchEntry,
+    /// Joint values, rad, each in (−π, π].
+    pub q: [f64; 6],
+    /// |p_FK(q) − p_target|, mm.
+    pub position_error: f64,
+    /// Rotation angle between the reached and the target orientation, rad.
+    pub orientation_error: f64,
+    /// Whether the branch is one representative of a non-unique solution.
+    pub degenerate: DegeneracyEntry,
+    /// Whether every joint is within the robot's limits.
+    pub within_limits: bool,
+}
+
+/// A closed-form branch.
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+pub struct BranchEntry {
+    /// front or back.
+    pub shoulder: ShoulderName,
+    /// up or down.
+    pub elbow: ElbowName,
+    /// positive or negative.
+    pub wrist: WristName,
+}
+
+/// Which singular situations make a branch non-unique.
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+pub struct DegeneracyEntry {
+    /// Wrist centre on the base axis: q1 arbitrary.
+    pub shoulder: bool,
+    /// Arm outstretched or folded: elbow up and down coincide.
+    pub elbow: bool,
+    /// θ5 = 0 or π: only θ4 ± θ6 is determined.
+    pub wrist: bool,
+}
+
+/// Forward kinematics, the Jacobian, manipulability and singularity measures.
+pub fn forward(req: &FkRequest) -> Result<FkResponse, ApiError> {
+    let robot = robot_or_default(&req.robot).map_err(ApiError::invalid)?;
+    let mut errors = Vec::new();
+    if req.q.len() != robot.dof() {
+        errors.push(FieldError::new("q", format!("expected {} joint values, got {}", robot.dof(), req.q.len())));
+    } else if let Some(i) = req.q.iter().position(|v| !v.is_finite() || v.abs() > MAX_JOINT_VALUE) {
+        errors.push(FieldError::new(
+            format!("q[{i}]"),
+            format!("must be a finite number of rad, |q| ≤ {MAX_JOINT_VALUE}"),
+        ));
+    }
+    let beam = match req.beam {
+        None => BeamTask::vertical(),
+        Some(b) => {
+            let v = Vector3::from(b);
+            // A direction must be finite and not too small to normalise.
+            if v.iter().all(|c| c.is_finite()) && v.norm() > 1e-9 && v.amax() <= 1e150 {
+                BeamTask::new(v)
+            } else {
+                errors.push(FieldError::new("beam", "must be a finite, non-zero direction [x, y, z]"));
+                BeamTask::vertical()
+            }
+        }
+    };
+    if !errors.is_empty() {
+        return Err(ApiError::invalid(errors));
+    }
+    let (pose, j) = robot.pose_and_jacobian(&req.q);
+    let frames = robot.frames(&req.q).iter().map(kin::Pose::to_rows).collect();
+    Ok(FkResponse {
+        pose: pose.to_rows(),
+        jacobian: j.row_iter().map(|r| r.iter().copied().collect()).collect(),
+        frames,
+        manipulability: ManipulabilityEntry {
+            full: full_manipulability(&j),
+            task: task_manipulability(&beam.task_jacobian(&j)),
+        },
+        singularity: ArmGeometry::of(&robot).ok().map(|g| {
+            let s = g.singularity(&req.q);
+            SingularityEntry { elbow: s.elbow, shoulder: s.shoulder, wrist: s.wrist }
+        }),
+    })
+}
+
+/// Every closed-form branch of the pose.
+pub fn inverse(req: &IkRequest) -> Result<IkResponse, ApiError> {
+    let robot = robot_or_default(&req.robot);
+    let target = pose_from_wire(&req.pose, "pose").and_then(|p| {
+        if p.translation.amax() > MAX_TRANSLATION {
+            Err(FieldError::new("pose", format!("translation magnitude above {MAX_TRANSLATION} mm")))
+        } else {
+            Ok(p)
+        }
+    });
+    let (robot, target) = match (robot, target) {
+        (Ok(r), Ok(t)) => (r, t),
+        (r, t) => return Err(ApiError::invalid(r.err().unwrap_or_default().into_iter().chain(t.err()).collect())),
+    };
+    let geometry =
+        ArmGeometry::of(&robot).map_err(|e| ApiError::invalid(vec![FieldError::new("robot.dh", e.to_string())]))?;
+    let solutions = geometry
+        .solve_all(&robot, &target)
+        .map_err(|e| ApiError::invalid(vec![FieldError::new("pose", format!("the pose is out of reach: {e}"))]))?;
+    Ok(IkResponse {
+        solutions: solutions
+            .into_iter()
+            .map(|s| IkSolutionEntry {
+                configuration: BranchEntry {
+                    shoulder: match s.configuration.shoulder {
+                        kin::Shoulder::Front => ShoulderName::Front,
+                        kin::Shoulder::Back => ShoulderName::Back,
+                    },
+                    elbow: match s.configuration.elbow {
+                        kin::Elbow::Up => ElbowName::Up,
+                        kin::Elbow::Down => ElbowName::Down,
+                    },
+                    wrist: match s.configuration.wrist {
+                        kin::Wrist::Positive => WristName::Positive,
+                        kin::Wrist::Negative => WristName::Negative,
+                    },
+                },
+                q: s.q,
+                position_error: s.position_error,
+                orientation_error: s.orientation_error,
+                degenerate: DegeneracyEntry {
+                    shoulder: s.degenerate.shoulder,
+                    elbow: s.degenerate.elbow,
+                    wrist: s.degenerate.wrist,
+                },
+                within_limits: s.within_limits,
+            })
+            .collect(),
+    })
+}

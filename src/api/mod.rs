@@ -1,0 +1,172 @@
+//! The HTTP API: wire types (serde + OpenAPI schemas) converted once to the domain, the
+//! handlers, the shared state, and the OpenAPI document.
+//!
+//! - [`request`]: `SolveRequest` and its conversion to [`SolveSpec`];
+//! - [`response`]: `SolveResponse` from [`crate::solve::SolveOutcome`];
+//! - [`kinematics`]: `POST /fk` and `POST /ik`;
+//! - [`problem`]: RFC 9457 problem details, the one error shape;
+//! - [`json`]: the JSON extractor whose rejection is a problem with the offending path;
+//! - [`routes`]: the handlers and the router.
+
+pub mod json;
+pub mod kinematics;
+pub mod problem;
+pub mod request;
+pub mod response;
+pub mod routes;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use tokio::sync::{Semaphore, watch};
+use utoipa::OpenApi;
+
+pub use problem::ApiError;
+pub use routes::router;
+
+use crate::config::Config;
+use crate::solve::{SolveSpec, solve};
+use crate::solvers::Flow;
+
+/// What every handler shares. Cheap to clone (one `Arc`).
+#[derive(Clone, Debug)]
+pub struct AppState {
+    inner: Arc<Shared>,
+}
+
+/// The shared part of [`AppState`].
+#[derive(Debug)]
+pub struct Shared {
+    /// The limits and budgets the server was started with.
+    pub config: Config,
+    /// One permit per solve that may run at once. Taken with `try_acquire` — a full server
+    /// answers 503 at once rather than queueing without bound.
+    pub solve_slots: Arc<Semaphore>,
+    /// Solves running now, HTTP and (later) WebSocket alike; reported by `/healthz`.
+    pub active_solves: AtomicUsize,
+    /// Becomes `true` when graceful shutdown begins. Short requests simply finish; long-lived
+    /// handlers (a WebSocket stream) watch it to close with 1001.
+    pub shutdown: watch::Receiver<bool>,
+}
+
+impl AppState {
+    /// State for a server with `config`, told of shutdown through `shutdown`.
+    pub fn new(config: Config, shutdown: watch::Receiver<bool>) -> Self {
+        let slots = Arc::new(Semaphore::new(config.max_concurrent_solves.max(1)));
+        Self { inner: Arc::new(Shared { config, solve_slots: slots, active_solves: AtomicUsize::new(0), shutdown }) }
+    }
+
+    /// Takes a solve slot, or `Err(503)` when all are in use. The slot is released when the
+    /// returned guard drops — on the blocking thread, after the solve really ended, even when
+    /// the client went away earlier.
+    pub fn try_solve_slot(&self) -> Result<SolveSlot, ApiError> {
+        let permit = self
+            .solve_slots
+            .clone()
+            .try_acquire_owned()
+            .map_err(|_| ApiError::busy(self.config.max_concurrent_solves))?;
+        self.active_solves.fetch_add(1, Ordering::Relaxed);
+        Ok(SolveSlot { _permit: permit, state: self.clone() })
+    }
+}
+
+impl std::ops::Deref for AppState {
+    type Target = Shared;
+    fn deref(&self) -> &Shared {
+        &self.inner
+    }
+}
+
+/// A taken solve slot (see [`AppState::try_solve_slot`]).
+#[derive(Debug)]
+pub struct SolveSlot {
+    _permit: tokio::sync::OwnedSemaphorePermit,
+    state: AppState,
+}
+
+impl Drop for SolveSlot {
+    fn drop(&mut self) {
+        self.state.active_solves.fetch_sub(1, Ordering::Relaxed);
+    }
+}
+
+/// A solved request, serialised.
+#[derive(Debug)]
+pub struct Solved {
+    /// The SolveResponse JSON.
+    pub body: Vec<u8>,
+    /// Time in the solver.
+    pub solve_time: Duration,
+    /// Time converting to wire types and writing JSON.
+    pub serialize_time: Duration,
+}
+
+/// Runs a solve within `budget` and serialises its response. `cancelled` is polled at every
+/// path point of every method (the progress callback), so a client that went away stops the
+/// work. Synchronous: call it from a blocking thread.
+pub fn solve_to_json(
+    spec: &SolveSpec,
+    budget: Duration,
+    cancelled: &dyn Fn() -> bool,
+    pretty: bool,
+) -> Result<Solved, ApiError> {
+    let started = Instant::now();
+    let mut progress = |_: &crate::solvers::StepReport| if cancelled() { Flow::Stop } else { Flow::Continue };
+    let outcome = solve(spec, &mut progress, Some(started + budget))
+        .map_err(|e| ApiError::from_solve(e, Some(&spec.path), budget))?;
+    let solve_time = started.elapsed();
+    let response = response::SolveResponse::from(outcome);
+    let body = if pretty { serde_json::to_vec_pretty(&response) } else { serde_json::to_vec(&response) }
+        .map_err(|e| ApiError::internal(&e))?;
+    let serialize_time = started.elapsed() - solve_time;
+    tracing::debug!(
+        points = response.points,
+        solve_us = solve_time.as_micros() as u64,
+        serialize_us = serialize_time.as_micros() as u64,
+        bytes = body.len(),
+        "solved"
+    );
+    Ok(Solved { body, solve_time, serialize_time })
+}
+
+/// The OpenAPI document of the service.
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "laserkin",
+        description = "Joint-motion planning for a 6-DOF anthropomorphic arm carrying a laser cutter: \
+            a polygon to cut in a horizontal plane in, joint trajectories of four inversion methods \
+            (closed form, open loop, closed loop, null-space optimisation) with error, manipulability \
+            and singularity metrics out. Units: mm, rad, s. Poses are 4×4 row-major nested arrays. \
+            Every error is an RFC 9457 problem (application/problem+json) with errors[].path naming \
+            the offending field."
+    ),
+    paths(
+        routes::solve,
+        routes::forward_kinematics,
+        routes::inverse_kinematics,
+        routes::defaults,
+        routes::healthz,
+        routes::openapi_document,
+        routes::docs,
+        routes::index,
+        routes::app_js,
+        routes::style_css,
+    ),
+    components(schemas(problem::Problem, problem::ProblemField, problem::UnreachableEntry)),
+    tags(
+        (name = "solve", description = "Plan a cut: the path and its joint trajectories"),
+        (name = "kinematics", description = "Forward and inverse kinematics of one configuration or pose"),
+        (name = "service", description = "Health, defaults and this document"),
+        (name = "viewer", description = "The browser viewer, served from the binary")
+    )
+)]
+pub struct ApiDoc;
+
+/// The OpenAPI document as served and committed: pretty JSON with a final newline.
+pub fn openapi_json() -> String {
+    let mut s = ApiDoc::openapi().to_pretty_json().expect("the OpenAPI document serialises");
+    s.push('\n');
+    s
+}

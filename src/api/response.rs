@@ -1,0 +1,394 @@
+//! The wire form of a solve's answer, converted once from the domain's [`SolveOutcome`].
+//!
+//! Every number comes from the domain, which never produces NaN or infinity (a diverging
+//! method stops before the first non-finite value); `null` appears only where the schema says
+//! a value may be absent.
+
+use serde::{Serialize, Serializer};
+use utoipa::ToSchema;
+
+use super::request::{MethodName, ObjectiveName};
+use crate::path::{CuttingPath, SegmentKind};
+use crate::solve::{Deviation, MethodResult, SolveOutcome, Warning};
+use crate::solvers::metrics::{SingularitySeries, SingularitySummary};
+use crate::solvers::nullspace::Objective;
+use crate::solvers::{JointPath, Method, Outcome, Stats};
+
+/// The answer to a solve.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct SolveResponse {
+    /// Number of path points.
+    #[schema(example = 300)]
+    pub points: usize,
+    /// The Cartesian path the methods invert.
+    pub trajectory: Trajectory,
+    /// Remarks: singularities approached, an inactive null-space objective, a method that
+    /// diverged, a skipped closed form, ...
+    pub warnings: Vec<WarningEntry>,
+    /// One result per requested method, keyed by method name, in run order.
+    pub results: Results,
+    /// Joint-space deviation of each other method from the analytic solution (when analytic
+    /// ran), keyed by method name.
+    pub comparison: Comparison,
+    /// The configuration at point 0 the differential methods started from, rad.
+    pub initial_q: Vec<f64>,
+}
+
+/// The desired tool path: a time stamp and a position per point.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct Trajectory {
+    /// Time stamps i·dt, s.
+    pub time: Vec<f64>,
+    /// Desired tool positions [x, y, z], mm (the beam points straight down throughout).
+    #[schema(value_type = Vec<Vec<f64>>)]
+    pub positions: Vec<[f64; 3]>,
+    /// The segments in order: descent, one per polygon edge, ascent. A corner appears twice
+    /// (last point of one segment, first of the next), as in the seed's `ctraj` concatenation.
+    pub segments: Vec<SegmentEntry>,
+}
+
+/// A run of consecutive points of one segment.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct SegmentEntry {
+    /// `descent`, `side` or `ascent`.
+    pub kind: SegmentKindName,
+    /// For a side: the polygon edge, from vertex `side` to vertex `side + 1`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub side: Option<usize>,
+    /// Index of the segment's first point.
+    pub start: usize,
+    /// Number of its points.
+    pub len: usize,
+}
+
+/// Which part of the path a segment is.
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SegmentKindName {
+    /// From the approach height down to the first vertex.
+    Descent,
+    /// A polygon edge.
+    Side,
+    /// From the first vertex back up.
+    Ascent,
+}
+
+/// A remark on the solve.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct WarningEntry {
+    /// Machine-readable kind: `nullspace_inactive`, `singularity`, `joint_jump`, `damped`,
+    /// `not_converged`, `diverged`, `degenerate`, `analytic_unavailable`, ...
+    #[schema(example = "nullspace_inactive")]
+    pub code: String,
+    /// For a person.
+    pub message: String,
+    /// The method it concerns, if one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub method: Option<MethodName>,
+    /// The path point it concerns, if one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub index: Option<usize>,
+}
+
+/// Results keyed by method name; only the requested methods appear.
+#[derive(Clone, Debug, Default, Serialize, ToSchema)]
+pub struct Results {
+    /// Closed form at every point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub analytic: Option<MethodResultEntry>,
+    /// Open-loop differential inversion.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub open_loop: Option<MethodResultEntry>,
+    /// Closed-loop inverse kinematics.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closed_loop: Option<MethodResultEntry>,
+    /// Closed loop with null-space optimisation (adds `nullspace`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nullspace: Option<MethodResultEntry>,
+}
+
+/// Joint values per point, serialised as nested arrays straight from the flat domain storage
+/// (one allocation per method instead of one per point).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointRows(pub JointPath);
+
+impl Serialize for JointRows {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter())
+    }
+}
+
+/// One method's answer.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct MethodResultEntry {
+    /// Joint values per point, rad: `points` rows of one value per joint.
+    #[schema(value_type = Vec<Vec<f64>>)]
+    pub joints: JointRows,
+    /// Solver time, µs (excluding progress reporting).
+    #[schema(example = 180.5)]
+    pub elapsed_us: f64,
+    /// Summary of the per-point series.
+    pub metrics: MetricsEntry,
+    /// Per-point series.
+    pub per_step: PerStepEntry,
+    /// `completed`, or `diverged` (the joints stop before `diverged_at`).
+    pub outcome: OutcomeName,
+    /// First point the method could not compute, when it diverged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diverged_at: Option<usize>,
+    /// The null-space method's report (null-space result only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nullspace: Option<NullspaceEntry>,
+}
+
+/// How a method's run ended.
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum OutcomeName {
+    /// Every point solved.
+    Completed,
+    /// A non-finite value appeared; the trajectory stops before it.
+    Diverged,
+}
+
+/// min, max, mean and root-mean-square of a series.
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+pub struct StatsEntry {
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Mean.
+    pub mean: f64,
+    /// Root mean square.
+    pub rms: f64,
+}
+
+impl From<Stats> for StatsEntry {
+    fn from(s: Stats) -> Self {
+        Self { min: s.min, max: s.max, mean: s.mean, rms: s.rms }
+    }
+}
+
+/// A method's summary.
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+pub struct MetricsEntry {
+    /// Tool-point position error |p_desired − p_reached|, mm.
+    pub position_error: StatsEntry,
+    /// Angle between the achieved and the desired beam axis, rad.
+    pub orientation_error: StatsEntry,
+    /// Task manipulability sqrt(det(J_t J_tᵀ)) of the 5-row task Jacobian.
+    pub manipulability: StatsEntry,
+    /// Largest joint change between consecutive points, rad.
+    pub max_joint_step: f64,
+    /// Singularity measures (0 = singular); null for arms outside the closed-form family.
+    pub singularity: Option<SingularityStats>,
+}
+
+/// Summary of the three singularity measures.
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+pub struct SingularityStats {
+    /// |cos θ3|.
+    pub elbow: StatsEntry,
+    /// Wrist-centre distance from the base axis, mm.
+    pub shoulder: StatsEntry,
+    /// |sin θ5|.
+    pub wrist: StatsEntry,
+}
+
+impl From<SingularitySummary> for SingularityStats {
+    fn from(s: SingularitySummary) -> Self {
+        Self { elbow: s.elbow.into(), shoulder: s.shoulder.into(), wrist: s.wrist.into() }
+    }
+}
+
+/// A method's per-point series, one value per point.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct PerStepEntry {
+    /// mm.
+    pub position_error: Vec<f64>,
+    /// rad.
+    pub orientation_error: Vec<f64>,
+    /// Task manipulability.
+    pub manipulability: Vec<f64>,
+    /// Singularity measures per point; null for arms outside the closed-form family.
+    pub singularity: Option<SingularitySeriesEntry>,
+    /// |(I − J⁺J)∇w| per point (null-space result only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub projected_gradient_norm: Option<Vec<f64>>,
+}
+
+/// Singularity measures per point.
+#[derive(Clone, Debug, Serialize, ToSchema)]
+pub struct SingularitySeriesEntry {
+    /// |cos θ3|.
+    pub elbow: Vec<f64>,
+    /// Wrist-centre distance from the base axis, mm.
+    pub shoulder: Vec<f64>,
+    /// |sin θ5|.
+    pub wrist: Vec<f64>,
+}
+
+impl From<SingularitySeries> for SingularitySeriesEntry {
+    fn from(s: SingularitySeries) -> Self {
+        Self { elbow: s.elbow, shoulder: s.shoulder, wrist: s.wrist }
+    }
+}
+
+/// What the null-space method adds.
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+pub struct NullspaceEntry {
+    /// The objective.
+    pub objective: ObjectiveName,
+    /// False when the objective cannot act: its gradient projected on the task null space
+    /// vanishes along the whole path (the default arm with a vertical beam: the null space is
+    /// q6 alone and manipulability does not depend on q6).
+    pub active: bool,
+    /// The gain used.
+    pub k0: f64,
+    /// Statistics of |(I − J⁺J)∇w| over the path.
+    pub projected_gradient_norm: StatsEntry,
+    /// Largest |∇w| over the path (the scale the projected norm is judged against).
+    pub gradient_norm_max: f64,
+    /// Mean task manipulability relative to the closed-loop result on the same request, minus
+    /// 1 (0.35 = 35 % more); null if no closed-loop baseline exists.
+    #[schema(example = 0.35)]
+    pub manipulability_gain: Option<f64>,
+}
+
+/// Deviation of each method from the analytic joints, keyed by method name.
+#[derive(Clone, Debug, Default, Serialize, ToSchema)]
+pub struct Comparison {
+    /// Open loop vs analytic.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub open_loop: Option<DeviationEntry>,
+    /// Closed loop vs analytic.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closed_loop: Option<DeviationEntry>,
+    /// Null space vs analytic.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nullspace: Option<DeviationEntry>,
+}
+
+/// Joint-space deviation from the analytic solution (angles wrapped).
+#[derive(Clone, Copy, Debug, Serialize, ToSchema)]
+pub struct DeviationEntry {
+    /// Largest |q − q_analytic| over points and joints, rad.
+    pub max: f64,
+    /// RMS over points and joints, rad.
+    pub rms: f64,
+}
+
+impl From<&Deviation> for DeviationEntry {
+    fn from(d: &Deviation) -> Self {
+        Self { max: d.max, rms: d.rms }
+    }
+}
+
+impl From<&Warning> for WarningEntry {
+    fn from(w: &Warning) -> Self {
+        Self {
+            code: w.code.to_string(),
+            message: w.message.clone(),
+            method: w.method.map(MethodName::from),
+            index: w.index,
+        }
+    }
+}
+
+impl Trajectory {
+    fn from_path(path: &CuttingPath) -> Self {
+        Self {
+            time: path.time.clone(),
+            positions: path.poses.iter().map(|p| p.translation.into()).collect(),
+            segments: path
+                .segments
+                .iter()
+                .map(|s| {
+                    let (kind, side) = match s.kind {
+                        SegmentKind::Descent => (SegmentKindName::Descent, None),
+                        SegmentKind::Side(i) => (SegmentKindName::Side, Some(i)),
+                        SegmentKind::Ascent => (SegmentKindName::Ascent, None),
+                    };
+                    SegmentEntry { kind, side, start: s.start, len: s.len }
+                })
+                .collect(),
+        }
+    }
+}
+
+impl MethodResultEntry {
+    fn from_result(r: MethodResult) -> Self {
+        let (outcome, diverged_at) = match r.outcome {
+            Outcome::Completed => (OutcomeName::Completed, None),
+            Outcome::Diverged { index } => (OutcomeName::Diverged, Some(index)),
+        };
+        let m = r.metrics;
+        let nullspace = r.nullspace.as_ref().map(|n| NullspaceEntry {
+            objective: match n.objective {
+                Objective::Manipulability => ObjectiveName::Manipulability,
+                Objective::JointLimits => ObjectiveName::JointLimits,
+            },
+            active: n.active,
+            k0: n.k0,
+            projected_gradient_norm: n.projected_gradient_stats.into(),
+            gradient_norm_max: n.gradient_norm.iter().copied().fold(0.0, f64::max),
+            manipulability_gain: r.manipulability_gain,
+        });
+        let per_step = r.per_step;
+        Self {
+            joints: JointRows(r.joints),
+            elapsed_us: r.elapsed.as_secs_f64() * 1e6,
+            metrics: MetricsEntry {
+                position_error: m.position_error.into(),
+                orientation_error: m.orientation_error.into(),
+                manipulability: m.manipulability.into(),
+                max_joint_step: m.max_joint_step,
+                singularity: m.singularity.map(Into::into),
+            },
+            per_step: PerStepEntry {
+                position_error: per_step.position_error,
+                orientation_error: per_step.orientation_error,
+                manipulability: per_step.manipulability,
+                singularity: per_step.singularity.map(Into::into),
+                projected_gradient_norm: r.nullspace.map(|n| n.projected_gradient_norm),
+            },
+            outcome,
+            diverged_at,
+            nullspace,
+        }
+    }
+}
+
+impl From<SolveOutcome> for SolveResponse {
+    fn from(o: SolveOutcome) -> Self {
+        let mut results = Results::default();
+        let mut comparison = Comparison::default();
+        for d in &o.comparison {
+            let slot = match d.method {
+                Method::OpenLoop => &mut comparison.open_loop,
+                Method::ClosedLoop => &mut comparison.closed_loop,
+                Method::Nullspace => &mut comparison.nullspace,
+                Method::Analytic => continue,
+            };
+            *slot = Some(d.into());
+        }
+        for r in o.results {
+            let slot = match r.method {
+                Method::Analytic => &mut results.analytic,
+                Method::OpenLoop => &mut results.open_loop,
+                Method::ClosedLoop => &mut results.closed_loop,
+                Method::Nullspace => &mut results.nullspace,
+            };
+            *slot = Some(MethodResultEntry::from_result(r));
+        }
+        Self {
+            points: o.path.len(),
+            trajectory: Trajectory::from_path(&o.path),
+            warnings: o.warnings.iter().map(Into::into).collect(),
+            results,
+            comparison,
+            initial_q: o.initial_q,
+        }
+    }
+}

@@ -1,0 +1,245 @@
+//! The handlers and the router (without the cross-cutting layers, which
+//! [`crate::server::app`] adds).
+
+use std::sync::Arc;
+use std::sync::LazyLock;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use axum::extract::{DefaultBodyLimit, State};
+use axum::http::{HeaderValue, Method, Uri, header};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use axum::{Extension, Json, Router};
+use serde::Serialize;
+use tracing::Instrument;
+use utoipa::ToSchema;
+
+use super::json::{ApiJson, BodyLimit};
+use super::kinematics::{FkRequest, FkResponse, IkRequest, IkResponse};
+use super::problem::{ApiError, PROBLEM_JSON, Problem};
+use super::request::SolveRequest;
+use super::response::SolveResponse;
+use super::{AppState, openapi_json, solve_to_json};
+
+const INDEX_HTML: &str = include_str!("../../web/index.html");
+const APP_JS: &str = include_str!("../../web/app.js");
+const STYLE_CSS: &str = include_str!("../../web/style.css");
+
+/// The served OpenAPI document, built once.
+static OPENAPI_JSON: LazyLock<String> = LazyLock::new(openapi_json);
+/// `GET /defaults`, built once.
+static DEFAULTS_JSON: LazyLock<Vec<u8>> =
+    LazyLock::new(|| serde_json::to_vec(&SolveRequest::defaults()).expect("the defaults serialise"));
+
+/// The API's routes, the static viewer, Swagger UI, and problem-shaped 404 and 405.
+pub fn router(state: AppState) -> Router {
+    let body_limit = state.config.body_limit;
+    let swagger = utoipa_swagger_ui::SwaggerUi::new("/docs").config(utoipa_swagger_ui::Config::from("/openapi.json"));
+    Router::new()
+        .route("/", get(index))
+        .route("/app.js", get(app_js))
+        .route("/style.css", get(style_css))
+        .route("/healthz", get(healthz))
+        .route("/defaults", get(defaults))
+        .route("/openapi.json", get(openapi_document))
+        .route("/solve", post(solve))
+        .route("/fk", post(forward_kinematics))
+        .route("/ik", post(inverse_kinematics))
+        .merge(swagger)
+        .fallback(not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .layer(DefaultBodyLimit::max(body_limit))
+        .layer(Extension(BodyLimit(body_limit)))
+        .with_state(state)
+}
+
+/// The web viewer.
+#[utoipa::path(get, path = "/", tag = "viewer", responses((status = 200, description = "The viewer page", content_type = "text/html")))]
+pub async fn index() -> Response {
+    static_file(INDEX_HTML, "text/html; charset=utf-8")
+}
+
+/// The viewer's script.
+#[utoipa::path(get, path = "/app.js", tag = "viewer", responses((status = 200, description = "JavaScript", content_type = "text/javascript")))]
+pub async fn app_js() -> Response {
+    static_file(APP_JS, "text/javascript; charset=utf-8")
+}
+
+/// The viewer's style sheet.
+#[utoipa::path(get, path = "/style.css", tag = "viewer", responses((status = 200, description = "CSS", content_type = "text/css")))]
+pub async fn style_css() -> Response {
+    static_file(STYLE_CSS, "text/css; charset=utf-8")
+}
+
+/// Swagger UI for this document, served from the binary (`/docs` redirects to `/docs/`).
+/// Documented here; served by `utoipa-swagger-ui`, so this function is never routed.
+#[utoipa::path(get, path = "/docs/", tag = "service", responses((status = 200, description = "Swagger UI", content_type = "text/html")))]
+pub async fn docs() {}
+
+fn static_file(body: &'static str, content_type: &'static str) -> Response {
+    ([(header::CONTENT_TYPE, HeaderValue::from_static(content_type))], body).into_response()
+}
+
+fn json_bytes(body: Vec<u8>) -> Response {
+    ([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response()
+}
+
+async fn not_found(uri: Uri) -> ApiError {
+    ApiError::not_found(uri.path())
+}
+
+async fn method_not_allowed(method: Method, uri: Uri) -> ApiError {
+    ApiError::method_not_allowed(method.as_str(), uri.path())
+}
+
+/// Sets its flag when dropped: the handler future is dropped when the client disconnects,
+/// and the solver's progress callback then says stop.
+struct CancelOnDrop(Arc<AtomicBool>);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Plan a cut.
+///
+/// Builds the cutting path of the task, checks every point is reachable, runs the requested
+/// methods and returns their joint trajectories with metrics. `{}` solves the default task
+/// (300 points, all four methods). The solve runs on a blocking thread within the server's time
+/// budget; `Server-Timing` tells solver and serialisation time apart.
+#[utoipa::path(
+    post,
+    path = "/solve",
+    tag = "solve",
+    request_body(content = SolveRequest, description = "Every field optional; `{}` is the default task"),
+    responses(
+        (status = 200, description = "The joint trajectories", body = SolveResponse),
+        (status = 400, description = "Malformed JSON", body = Problem, content_type = PROBLEM_JSON),
+        (status = 413, description = "Body larger than the limit", body = Problem, content_type = PROBLEM_JSON),
+        (status = 415, description = "Content-Type is not JSON", body = Problem, content_type = PROBLEM_JSON),
+        (status = 422, description = "Invalid request (fields named in errors[].path), or points out of reach (listed in `unreachable`)", body = Problem, content_type = PROBLEM_JSON),
+        (status = 503, description = "All solve slots busy (with Retry-After), or the time budget ran out", body = Problem, content_type = PROBLEM_JSON),
+    )
+)]
+pub async fn solve(
+    State(state): State<AppState>,
+    ApiJson(request): ApiJson<SolveRequest>,
+) -> Result<Response, ApiError> {
+    let spec = request.to_spec(&state.config.limits).map_err(ApiError::invalid)?;
+    let slot = state.try_solve_slot()?;
+    let cancel = CancelOnDrop(Arc::new(AtomicBool::new(false)));
+    let cancelled = cancel.0.clone();
+    let budget = state.config.solve_timeout;
+    let span = tracing::Span::current();
+    let solved = tokio::task::spawn_blocking(move || {
+        let _span = span.entered();
+        let _slot = slot;
+        solve_to_json(&spec, budget, &|| cancelled.load(Ordering::Relaxed), false)
+    })
+    .in_current_span()
+    .await
+    .map_err(|e| ApiError::internal(&e))??;
+    drop(cancel);
+    let timing = format!(
+        "solve;dur={:.3}, serialize;dur={:.3}",
+        solved.solve_time.as_secs_f64() * 1e3,
+        solved.serialize_time.as_secs_f64() * 1e3
+    );
+    let mut res = json_bytes(solved.body);
+    if let Ok(v) = HeaderValue::from_str(&timing) {
+        res.headers_mut().insert("server-timing", v);
+    }
+    Ok(res)
+}
+
+/// Forward kinematics.
+///
+/// The tool pose, every frame, the geometric Jacobian in the world frame, the manipulability
+/// of the full and of the task Jacobian, and the singularity measures of one configuration.
+#[utoipa::path(
+    post,
+    path = "/fk",
+    tag = "kinematics",
+    request_body = FkRequest,
+    responses(
+        (status = 200, description = "Kinematics of the configuration", body = FkResponse),
+        (status = 400, description = "Malformed JSON", body = Problem, content_type = PROBLEM_JSON),
+        (status = 422, description = "Invalid robot or q (wrong length, out of range)", body = Problem, content_type = PROBLEM_JSON),
+    )
+)]
+pub async fn forward_kinematics(ApiJson(request): ApiJson<FkRequest>) -> Result<Json<FkResponse>, ApiError> {
+    super::kinematics::forward(&request).map(Json)
+}
+
+/// Inverse kinematics: every closed-form branch.
+///
+/// All 8 branches (shoulder front/back × elbow up/down × wrist positive/negative) of a tool
+/// pose, each verified by forward kinematics. Needs an arm of the seed's family.
+#[utoipa::path(
+    post,
+    path = "/ik",
+    tag = "kinematics",
+    request_body = IkRequest,
+    responses(
+        (status = 200, description = "The branches", body = IkResponse),
+        (status = 400, description = "Malformed JSON", body = Problem, content_type = PROBLEM_JSON),
+        (status = 422, description = "Not a rigid transform (`pose`), out of reach (`pose`), or an arm outside the closed form's family (`robot.dh`)", body = Problem, content_type = PROBLEM_JSON),
+    )
+)]
+pub async fn inverse_kinematics(ApiJson(request): ApiJson<IkRequest>) -> Result<Json<IkResponse>, ApiError> {
+    super::kinematics::inverse(&request).map(Json)
+}
+
+/// The default SolveRequest, every field filled in.
+///
+/// Posting it to /solve gives the same result as posting `{}`. `initial_q` is null: the start
+/// comes from the closed form.
+#[utoipa::path(
+    get,
+    path = "/defaults",
+    tag = "service",
+    responses((status = 200, description = "The default request", body = SolveRequest))
+)]
+pub async fn defaults() -> Response {
+    json_bytes(DEFAULTS_JSON.clone())
+}
+
+/// Liveness.
+#[derive(Serialize, ToSchema)]
+pub struct Health {
+    /// Always `ok` when the service answers.
+    #[schema(example = "ok")]
+    pub status: &'static str,
+    /// The service version.
+    #[schema(example = "0.1.0")]
+    pub version: &'static str,
+    /// Solves running now.
+    pub active_solves: usize,
+}
+
+/// Health check.
+#[utoipa::path(
+    get,
+    path = "/healthz",
+    tag = "service",
+    responses((status = 200, description = "The service is up", body = Health))
+)]
+pub async fn healthz(State(state): State<AppState>) -> Json<Health> {
+    Json(Health {
+        status: "ok",
+        version: env!("CARGO_PKG_VERSION"),
+        active_solves: state.active_solves.load(Ordering::Relaxed),
+    })
+}
+
+/// This OpenAPI document.
+#[utoipa::path(
+    get,
+    path = "/openapi.json",
+    tag = "service",
+    responses((status = 200, description = "The OpenAPI 3.1 document", content_type = "application/json"))
+)]
+pub async fn openapi_document() -> Response {
+    ([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], OPENAPI_JSON.as_str()).into_response()
+}

@@ -1,0 +1,35 @@
+//! What a server is started with: its limits and budgets. Built from the command line and
+//! `LASERKIN_*` environment variables by [`crate::cli`], or directly by tests.
+
+use std::time::Duration;
+
+use crate::solve::SizeLimits;
+
+/// The limits that protect the service from requests that would take it down.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// Most path points and polygon vertices per request (422 beyond).
+    pub limits: SizeLimits,
+    /// Largest request body, bytes (413 beyond). A 1,000-vertex polygon is about 40 kB.
+    pub body_limit: usize,
+    /// Solves that may run at once; one more gets 503 with `Retry-After` instead of a queue
+    /// that would grow without bound under overload.
+    pub max_concurrent_solves: usize,
+    /// Wall-clock budget of one solve; the solver stops at the next point past it (503).
+    pub solve_timeout: Duration,
+    /// Origins allowed to call the API from a browser page on another origin. Empty: no CORS
+    /// headers at all, so only same-origin pages (the bundled viewer) can use the API.
+    pub cors_origins: Vec<String>,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            limits: SizeLimits::default(),
+            body_limit: 1 << 20,
+            max_concurrent_solves: 64,
+            solve_timeout: Duration::from_secs(10),
+            cors_origins: Vec::new(),
+        }
+    }
+}
