@@ -1,0 +1,11 @@
+//! Integration tests of the HTTP service against a real server on 127.0.0.1:0, one module per
+//! concern, sharing [`helpers::spawn_app`].
+
+mod cli;
+mod endpoints;
+mod errors;
+mod helpers;
+mod limits;
+mod openapi;
+mod shutdown;
+mod solve;
