@@ -251,13 +251,44 @@ impl ArmGeometry {
 
     /// The one branch `configuration`, verified by forward kinematics.
     pub fn solve(&self, robot: &Robot, target: &Pose, configuration: Configuration) -> Result<IkSolution, Unreachable> {
+        let (arm, wrist) = self.branch(robot, target, configuration)?;
+        Ok(self.finish(robot, target, configuration, &arm, wrist))
+    }
+
+    /// The joint values of one branch and its degeneracies, *not* verified: for callers that
+    /// evaluate forward kinematics at the result anyway (the analytic method computes the
+    /// pose and Jacobian for its metrics, which is the verification).
+    pub fn solve_unverified(
+        &self,
+        robot: &Robot,
+        target: &Pose,
+        configuration: Configuration,
+    ) -> Result<([f64; 6], Degeneracy), Unreachable> {
+        let (arm, wrist) = self.branch(robot, target, configuration)?;
+        let degenerate =
+            Degeneracy { shoulder: arm.shoulder_degenerate, elbow: arm.elbow_degenerate, wrist: wrist.degenerate };
+        Ok((self.joints(&arm, &wrist), degenerate))
+    }
+
+    fn branch(
+        &self,
+        robot: &Robot,
+        target: &Pose,
+        configuration: Configuration,
+    ) -> Result<(ArmAngles, WristAngles), Unreachable> {
         let t06 = flange_pose(robot, target);
         let [up, down] = self.arm_angles(&t06, configuration.shoulder)?;
         let arm = if configuration.elbow == Elbow::Up { up } else { down };
         let r36 = self.r03(&arm.theta).transpose() * t06.rotation;
         let [positive, negative] = wrist_angles(&r36);
         let w = if configuration.wrist == Wrist::Positive { positive } else { negative };
-        Ok(self.finish(robot, target, configuration, &arm, w))
+        Ok((arm, w))
+    }
+
+    /// q = θ − offset, wrapped into (−π, π].
+    fn joints(&self, arm: &ArmAngles, wrist: &WristAngles) -> [f64; 6] {
+        let theta = [arm.theta[0], arm.theta[1], arm.theta[2], wrist.theta[0], wrist.theta[1], wrist.theta[2]];
+        std::array::from_fn(|i| wrap_to_pi(theta[i] - self.offsets[i]))
     }
 
     fn finish(
@@ -268,8 +299,7 @@ impl ArmGeometry {
         arm: &ArmAngles,
         wrist: WristAngles,
     ) -> IkSolution {
-        let theta = [arm.theta[0], arm.theta[1], arm.theta[2], wrist.theta[0], wrist.theta[1], wrist.theta[2]];
-        let q: [f64; 6] = std::array::from_fn(|i| wrap_to_pi(theta[i] - self.offsets[i]));
+        let q = self.joints(arm, &wrist);
         let reached = robot.forward(&q);
         IkSolution {
             configuration,

@@ -2,6 +2,9 @@
 //! a Cholesky factorisation of the 5×5 J Jᵀ (nalgebra's generic one showed up as a quarter of
 //! the closed loop's time) and an orthonormal basis of J's null space by Householder QR of Jᵀ.
 
+// Index loops read like the textbook algorithms they implement.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{DVector, Matrix5, Matrix5xX, Vector5};
 
 /// L Lᵀ = A for a symmetric positive definite 5×5 A.
@@ -105,71 +108,98 @@ pub fn gram5(j: &Matrix5xX<f64>) -> Matrix5<f64> {
 /// Projecting with N Nᵀ g instead of g − J⁺J g avoids subtracting two vectors of the size of g:
 /// when g lies almost entirely in J's row space (the seed's manipulability gradient, |g| ≈ 2e6,
 /// projected part ≈ 0), the subtraction leaves a rounding residue of several eps·|g|.
+///
+/// Stack storage for up to [`MAX_JOINTS`](super::dh::MAX_JOINTS) columns: it runs per point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NullSpace {
-    basis: Vec<DVector<f64>>,
+    n: usize,
+    /// Householder vectors v_k (zero above row k), scaled so that H_k = I − v vᵀ.
+    reflectors: [[f64; MAX]; 5],
 }
 
+const MAX: usize = super::dh::MAX_JOINTS;
+
 impl NullSpace {
-    /// The basis for `j` (n ≥ 5 columns); empty when n ≤ 5.
+    /// The factorisation for `j` (at most `MAX_JOINTS` columns); its null space is empty when
+    /// there are 5 columns or fewer.
     pub fn new(j: &Matrix5xX<f64>) -> Self {
         let n = j.ncols();
-        if n <= 5 {
-            return Self { basis: Vec::new() };
-        }
-        // a = Jᵀ (n × 5), reduced column by column; the reflectors v_k are kept.
-        let mut a: Vec<[f64; 5]> = (0..n).map(|r| std::array::from_fn(|c| j[(c, r)])).collect();
-        let mut reflectors: Vec<Vec<f64>> = Vec::with_capacity(5);
-        for k in 0..5 {
-            let norm = (k..n).map(|r| a[r][k] * a[r][k]).sum::<f64>().sqrt();
-            let mut v: Vec<f64> = (0..n).map(|r| if r >= k { a[r][k] } else { 0.0 }).collect();
-            let alpha = if a[k][k] > 0.0 { -norm } else { norm };
-            v[k] -= alpha;
-            let vnorm2: f64 = v.iter().map(|x| x * x).sum();
-            if vnorm2 > 0.0 {
-                for c in k..5 {
-                    let dot: f64 = (k..n).map(|r| v[r] * a[r][c]).sum();
-                    let f = 2.0 * dot / vnorm2;
-                    for r in k..n {
-                        a[r][c] -= f * v[r];
-                    }
+        assert!(n <= MAX, "at most {MAX} joints");
+        let mut reflectors = [[0.0; MAX]; 5];
+        if n > 5 {
+            // a = Jᵀ (n × 5), reduced column by column.
+            let mut a = [[0.0; 5]; MAX];
+            for (r, row) in a.iter_mut().enumerate().take(n) {
+                for (c, v) in row.iter_mut().enumerate() {
+                    *v = j[(c, r)];
                 }
             }
-            reflectors.push(v);
-        }
-        // Q e_j = H_1 ⋯ H_5 e_j for j = 5..n.
-        let basis = (5..n)
-            .map(|col| {
-                let mut x = DVector::zeros(n);
-                x[col] = 1.0;
-                for v in reflectors.iter().rev() {
-                    let vnorm2: f64 = v.iter().map(|x| x * x).sum();
-                    if vnorm2 > 0.0 {
-                        let dot: f64 = v.iter().zip(x.iter()).map(|(a, b)| a * b).sum();
-                        let f = 2.0 * dot / vnorm2;
-                        for (xi, vi) in x.iter_mut().zip(v) {
-                            *xi -= f * vi;
+            for (k, v) in reflectors.iter_mut().enumerate() {
+                let norm = (k..n).map(|r| a[r][k] * a[r][k]).sum::<f64>().sqrt();
+                for r in k..n {
+                    v[r] = a[r][k];
+                }
+                v[k] -= if a[k][k] > 0.0 { -norm } else { norm };
+                let vnorm2: f64 = v[k..n].iter().map(|x| x * x).sum();
+                if vnorm2 > 0.0 {
+                    // Scale so that H = I − v vᵀ.
+                    let s = (2.0 / vnorm2).sqrt();
+                    v[k..n].iter_mut().for_each(|x| *x *= s);
+                    for c in k..5 {
+                        let dot: f64 = (k..n).map(|r| v[r] * a[r][c]).sum();
+                        for r in k..n {
+                            a[r][c] -= dot * v[r];
                         }
                     }
                 }
-                x
-            })
-            .collect();
-        Self { basis }
+            }
+        }
+        Self { n, reflectors }
     }
 
-    /// N Nᵀ g.
+    /// N Nᵀ g, with N's columns Q e_j = H_1 ⋯ H_5 e_j for j = 5..n.
     pub fn project(&self, g: &DVector<f64>) -> DVector<f64> {
-        let mut out = DVector::zeros(g.len());
-        for b in &self.basis {
-            out.axpy(b.dot(g), b, 1.0);
+        let n = self.n;
+        let mut out = DVector::zeros(n);
+        for col in 5..n {
+            let mut x = [0.0; MAX];
+            x[col] = 1.0;
+            for v in self.reflectors.iter().rev() {
+                let dot: f64 = v[..n].iter().zip(&x[..n]).map(|(a, b)| a * b).sum();
+                for (xi, vi) in x[..n].iter_mut().zip(&v[..n]) {
+                    *xi -= dot * vi;
+                }
+            }
+            let along: f64 = x[..n].iter().zip(g.iter()).map(|(a, b)| a * b).sum();
+            for (o, xi) in out.iter_mut().zip(&x[..n]) {
+                *o += along * xi;
+            }
         }
         out
     }
 
     /// The dimension of the null space.
     pub fn dim(&self) -> usize {
-        self.basis.len()
+        self.n.saturating_sub(5)
+    }
+
+    /// The basis vectors (for tests and inspection).
+    pub fn basis(&self) -> Vec<DVector<f64>> {
+        (5..self.n)
+            .map(|col| {
+                let mut e = DVector::zeros(self.n);
+                e[col] = 1.0;
+                // Q e_col, by projecting a unit vector would mix columns: apply the reflectors.
+                let mut x = e;
+                for v in self.reflectors.iter().rev() {
+                    let dot: f64 = v[..self.n].iter().zip(x.iter()).map(|(a, b)| a * b).sum();
+                    for (xi, vi) in x.iter_mut().zip(&v[..self.n]) {
+                        *xi -= dot * vi;
+                    }
+                }
+                x
+            })
+            .collect()
     }
 }
 
@@ -201,9 +231,10 @@ mod tests {
             let j = sample(n);
             let ns = NullSpace::new(&j);
             assert_eq!(ns.dim(), n - 5);
-            for (i, b) in ns.basis.iter().enumerate() {
+            let basis = ns.basis();
+            for (i, b) in basis.iter().enumerate() {
                 assert!((&j * b).amax() < 1e-12);
-                for (k, c) in ns.basis.iter().enumerate() {
+                for (k, c) in basis.iter().enumerate() {
                     let want = if i == k { 1.0 } else { 0.0 };
                     assert!((b.dot(c) - want).abs() < 1e-14);
                 }

@@ -23,8 +23,12 @@ pub fn run(
     let mut per_step = PerStep::with_capacity(n, true);
     let mut notes = Vec::new();
     let mut previous: Option<[f64; 6]> = None;
+    let mut jacobian = nalgebra::Matrix6xX::zeros(6);
+    let mut jt = nalgebra::Matrix5xX::zeros(6);
     for (i, target) in path.poses.iter().enumerate() {
-        let solution = match geometry.solve(robot, target, configuration) {
+        // Unverified here: the pose computed below for the metrics is the FK verification, and
+        // its position and beam errors are what the result reports.
+        let (mut q, degenerate) = match geometry.solve_unverified(robot, target, configuration) {
             Ok(s) => s,
             Err(e) => {
                 // The orchestrator checks reach before any solver runs; this is a safety net.
@@ -32,8 +36,7 @@ pub fn run(
                 return Ok(Run { joints, per_step, outcome: Outcome::Diverged { index: i }, notes });
             }
         };
-        let mut q = solution.q;
-        if solution.degenerate.any() {
+        if degenerate.any() {
             // Not unique here: take the branch nearest the previous point to stay continuous.
             if let (Some(prev), Ok(all)) = (previous, geometry.solve_all(robot, target))
                 && let Some(k) = nearest(all.iter().map(|s| &s.q[..]), &prev)
@@ -43,7 +46,7 @@ pub fn run(
             notes.push(Note {
                 index: i,
                 code: "degenerate",
-                message: format!("closed form not unique at this point ({:?})", solution.degenerate),
+                message: format!("closed form not unique at this point ({degenerate:?})"),
             });
         }
         if let Some(prev) = previous {
@@ -64,8 +67,9 @@ pub fn run(
                 notes.push(Note { index: i, code: "joint_jump", message });
             }
         }
-        let (reached, jacobian) = robot.pose_and_jacobian(&q);
-        let manipulability = task_manipulability(&path.beams[i].task_jacobian(&jacobian));
+        let reached = robot.pose_and_jacobian_into(&q, &mut jacobian);
+        path.beams[i].task_jacobian_into(&jacobian, &mut jt);
+        let manipulability = task_manipulability(&jt);
         let m = per_step.record(target, &path.beams[i], &q, &reached, manipulability, Some(geometry));
         joints.push(&q);
         control.step(&StepReport {
