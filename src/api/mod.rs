@@ -117,8 +117,14 @@ pub fn solve_to_json(
         .map_err(|e| ApiError::from_solve(e, Some(&spec.path), budget))?;
     let solve_time = started.elapsed();
     let response = response::SolveResponse::from(outcome);
-    let body = if pretty { serde_json::to_vec_pretty(&response) } else { serde_json::to_vec(&response) }
-        .map_err(|e| ApiError::internal(&e))?;
+    // About 1 kB per point for four methods: sized once instead of doubling a dozen times.
+    let mut body = Vec::with_capacity(4096 + response.points * 1100);
+    if pretty {
+        serde_json::to_writer_pretty(&mut body, &response)
+    } else {
+        serde_json::to_writer(&mut body, &response)
+    }
+    .map_err(|e| ApiError::internal(&e))?;
     let serialize_time = started.elapsed() - solve_time;
     tracing::debug!(
         points = response.points,

@@ -1,0 +1,202 @@
+//! Load test of `POST /solve` with the default request (`{}`), and where its time goes.
+//!
+//! `cargo bench --bench http` starts the server in-process on 127.0.0.1:0 and drives it with a
+//! small keep-alive HTTP/1.1 load generator (16 connections for 10 s by default), then prints
+//! requests/s, latency percentiles and errors, and the in-process split of one request into
+//! solving and JSON serialisation. Loopback only, bounded in time and count.
+//!
+//! Environment: `LASERKIN_BENCH_CONNECTIONS` (16), `LASERKIN_BENCH_SECS` (10),
+//! `LASERKIN_BENCH_ADDR` (a loopback HOST:PORT of an already running server instead of the
+//! in-process one).
+
+use std::net::SocketAddr;
+use std::time::{Duration, Instant};
+
+use laserkin::api::response::SolveResponse;
+use laserkin::config::Config;
+use laserkin::solve::{SolveSpec, solve};
+use laserkin::solvers::Flow;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::TcpStream;
+
+/// No run sends more than this many requests, whatever the duration.
+const MAX_REQUESTS: usize = 2_000_000;
+
+fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; a filter argument that is not ours means another bench.
+    if std::env::args().skip(1).any(|a| !a.starts_with('-') && a != "http") {
+        return;
+    }
+    let connections: usize = env_or("LASERKIN_BENCH_CONNECTIONS", 16);
+    let secs: u64 = env_or("LASERKIN_BENCH_SECS", 10);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+
+    split_of_one_request();
+
+    let server_rt = tokio::runtime::Builder::new_multi_thread().enable_all().build().unwrap();
+    let (addr, _stop) = match std::env::var("LASERKIN_BENCH_ADDR") {
+        Ok(a) => {
+            let addr: SocketAddr = a.parse().expect("LASERKIN_BENCH_ADDR is HOST:PORT");
+            assert!(addr.ip().is_loopback(), "the load generator only targets loopback addresses");
+            (addr, None)
+        }
+        Err(_) => {
+            let listener = server_rt.block_on(tokio::net::TcpListener::bind("127.0.0.1:0")).unwrap();
+            let addr = listener.local_addr().unwrap();
+            let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+            server_rt.spawn(laserkin::server::run(listener, Config::default(), async {
+                let _ = rx.await;
+            }));
+            (addr, Some(tx))
+        }
+    };
+
+    // The client gets its own single thread, like an external load generator would.
+    let client_rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let result = client_rt.block_on(load(addr, connections, Duration::from_secs(secs)));
+    let mut latencies = result.latencies;
+    latencies.sort_unstable();
+    let pct =
+        |p: f64| latencies.get(((latencies.len() as f64 * p) as usize).min(latencies.len().saturating_sub(1))).copied();
+    let ms = |d: Option<Duration>| d.map_or(f64::NAN, |d| d.as_secs_f64() * 1e3);
+    println!(
+        "POST /solve {{}}: {connections} connections, {:.1} s, {cores} cores: {} ok, {} errors, {:.0} requests/s, \
+         p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} kB per response",
+        result.elapsed.as_secs_f64(),
+        latencies.len(),
+        result.errors,
+        latencies.len() as f64 / result.elapsed.as_secs_f64(),
+        ms(pct(0.50)),
+        ms(pct(0.90)),
+        ms(pct(0.99)),
+        ms(latencies.last().copied()),
+        result.bytes as f64 / latencies.len().max(1) as f64 / 1e3,
+    );
+}
+
+/// In-process, no HTTP: the solver, then the wire conversion and `serde_json::to_vec`.
+fn split_of_one_request() {
+    let spec = SolveSpec::default_task();
+    let (mut t_solve, mut t_convert, mut t_json, mut bytes) = (Duration::ZERO, Duration::ZERO, Duration::ZERO, 0);
+    let rounds = 300;
+    for _ in 0..rounds {
+        let t0 = Instant::now();
+        let outcome = solve(&spec, &mut |_| Flow::Continue, None).expect("the default task solves");
+        let t1 = Instant::now();
+        let response = SolveResponse::from(outcome);
+        let t2 = Instant::now();
+        let body = serde_json::to_vec(&response).unwrap();
+        let t3 = Instant::now();
+        t_solve += t1 - t0;
+        t_convert += t2 - t1;
+        t_json += t3 - t2;
+        bytes = body.len();
+    }
+    let us = |d: Duration| d.as_secs_f64() * 1e6 / f64::from(rounds);
+    println!(
+        "one default request in-process (mean of {rounds}): solve {:.0} µs, wire conversion {:.0} µs, \
+         serde_json::to_vec {:.0} µs ({} bytes)",
+        us(t_solve),
+        us(t_convert),
+        us(t_json),
+        bytes
+    );
+}
+
+struct LoadResult {
+    latencies: Vec<Duration>,
+    errors: usize,
+    bytes: usize,
+    elapsed: Duration,
+}
+
+async fn load(addr: SocketAddr, connections: usize, duration: Duration) -> LoadResult {
+    let started = Instant::now();
+    let stop_at = started + duration;
+    let tasks: Vec<_> =
+        (0..connections).map(|_| tokio::spawn(connection(addr, stop_at, MAX_REQUESTS / connections.max(1)))).collect();
+    let mut out = LoadResult { latencies: Vec::new(), errors: 0, bytes: 0, elapsed: Duration::ZERO };
+    for t in tasks {
+        let (lat, errors, bytes) = t.await.unwrap();
+        out.latencies.extend(lat);
+        out.errors += errors;
+        out.bytes += bytes;
+    }
+    out.elapsed = started.elapsed();
+    out
+}
+
+/// One keep-alive connection sending `{}` until `stop_at`; reconnects after an error.
+async fn connection(addr: SocketAddr, stop_at: Instant, max: usize) -> (Vec<Duration>, usize, usize) {
+    let request = format!(
+        "POST /solve HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\nContent-Length: 2\r\n\r\n{{}}"
+    );
+    let (mut latencies, mut errors, mut bytes) = (Vec::new(), 0, 0);
+    let mut buf = Vec::with_capacity(1 << 20);
+    let mut stream: Option<TcpStream> = None;
+    while Instant::now() < stop_at && latencies.len() + errors < max {
+        if stream.is_none() {
+            match TcpStream::connect(addr).await {
+                Ok(s) => {
+                    s.set_nodelay(true).ok();
+                    stream = Some(s);
+                }
+                Err(_) => {
+                    errors += 1;
+                    tokio::time::sleep(Duration::from_millis(10)).await;
+                    continue;
+                }
+            }
+        }
+        let s = stream.as_mut().unwrap();
+        let t0 = Instant::now();
+        match exchange(s, request.as_bytes(), &mut buf).await {
+            Ok((200, n)) => {
+                latencies.push(t0.elapsed());
+                bytes += n;
+            }
+            Ok(_) => errors += 1,
+            Err(_) => {
+                errors += 1;
+                stream = None;
+            }
+        }
+    }
+    (latencies, errors, bytes)
+}
+
+/// Writes one request and reads one response (Content-Length framing); its status and body size.
+async fn exchange(s: &mut TcpStream, request: &[u8], buf: &mut Vec<u8>) -> std::io::Result<(u16, usize)> {
+    s.write_all(request).await?;
+    buf.clear();
+    let mut chunk = [0u8; 64 * 1024];
+    let header_end = loop {
+        let n = s.read(&mut chunk).await?;
+        if n == 0 {
+            return Err(std::io::ErrorKind::UnexpectedEof.into());
+        }
+        buf.extend_from_slice(&chunk[..n]);
+        if let Some(i) = buf.windows(4).position(|w| w == b"\r\n\r\n") {
+            break i + 4;
+        }
+    };
+    let head = String::from_utf8_lossy(&buf[..header_end]).to_ascii_lowercase();
+    let status = head.split_whitespace().nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let length: usize = head
+        .lines()
+        .find_map(|l| l.strip_prefix("content-length:"))
+        .and_then(|v| v.trim().parse().ok())
+        .ok_or(std::io::ErrorKind::InvalidData)?;
+    while buf.len() < header_end + length {
+        let n = s.read(&mut chunk).await?;
+        if n == 0 {
+            return Err(std::io::ErrorKind::UnexpectedEof.into());
+        }
+        buf.extend_from_slice(&chunk[..n]);
+    }
+    Ok((status, length))
+}
