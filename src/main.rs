@@ -53,7 +53,10 @@ fn serve(args: ServeArgs) -> ExitCode {
             .map_err(|e| format!("server error: {e}"))
     });
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => {
+            tracing::info!("stopped");
+            ExitCode::SUCCESS
+        }
         Err(e) => {
             tracing::error!("{e}");
             eprintln!("{e}");
