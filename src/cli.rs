@@ -74,7 +74,10 @@ pub struct LimitArgs {
     /// Solves running at once; one more gets 503 with Retry-After.
     #[arg(long, env = "LASERKIN_MAX_CONCURRENT_SOLVES", default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub max_concurrent_solves: u64,
-    /// Time budget of one solve, ms; a solve past it is stopped (503).
+    /// Solves computing at once (default: one per core); admitted solves beyond wait their turn.
+    #[arg(long, env = "LASERKIN_SOLVE_THREADS", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub solve_threads: Option<u64>,
+    /// Time budget of one solve from its admission, ms; a solve past it is stopped (503).
     #[arg(long, env = "LASERKIN_SOLVE_TIMEOUT_MS", default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..))]
     pub solve_timeout_ms: u64,
 }
@@ -120,6 +123,7 @@ impl LimitArgs {
             limits: SizeLimits { max_points: size(self.max_points), max_vertices: size(self.max_vertices) },
             body_limit: size(self.body_limit),
             max_concurrent_solves: size(self.max_concurrent_solves),
+            solve_threads: self.solve_threads.map_or_else(|| Config::default().solve_threads, size),
             solve_timeout: Duration::from_millis(self.solve_timeout_ms),
             cors_origins: Vec::new(),
         }
@@ -188,7 +192,8 @@ pub fn solve(args: &SolveArgs, input: &mut dyn Read) -> Result<Vec<u8>, SolveFai
     };
     let request: api::request::SolveRequest = api::json::parse_json(&body).map_err(problem)?;
     let spec = request.to_spec(&config.limits).map_err(|e| problem(api::ApiError::invalid(e)))?;
-    let solved = api::solve_to_json(&spec, config.solve_timeout, &|| false, args.pretty).map_err(problem)?;
+    let deadline = Instant::now() + config.solve_timeout;
+    let solved = api::solve_to_json(&spec, deadline, config.solve_timeout, &|| false, args.pretty).map_err(problem)?;
     let mut out = solved.body;
     out.push(b'\n');
     Ok(out)

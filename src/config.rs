@@ -15,7 +15,12 @@ pub struct Config {
     /// Solves that may run at once; one more gets 503 with `Retry-After` instead of a queue
     /// that would grow without bound under overload.
     pub max_concurrent_solves: usize,
-    /// Wall-clock budget of one solve; the solver stops at the next point past it (503).
+    /// Solves computing at once; admitted solves beyond it wait their turn (first come, first
+    /// served). One per core: more threads than cores only time-slice the same work and
+    /// stretch every request's latency.
+    pub solve_threads: usize,
+    /// Wall-clock budget of one solve from its admission (waiting for a solve thread
+    /// included); the solver stops at the next point past it (503).
     pub solve_timeout: Duration,
     /// Origins allowed to call the API from a browser page on another origin. Empty: no CORS
     /// headers at all, so only same-origin pages (the bundled viewer) can use the API.
@@ -28,6 +33,7 @@ impl Default for Config {
             limits: SizeLimits::default(),
             body_limit: 1 << 20,
             max_concurrent_solves: 64,
+            solve_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             solve_timeout: Duration::from_secs(10),
             cors_origins: Vec::new(),
         }

@@ -43,7 +43,11 @@ pub struct Shared {
     /// One permit per solve that may run at once. Taken with `try_acquire` — a full server
     /// answers 503 at once rather than queueing without bound.
     pub solve_slots: Arc<Semaphore>,
-    /// Solves running now, HTTP and (later) WebSocket alike; reported by `/healthz`.
+    /// One permit per solve computing now (`Config::solve_threads`); admitted solves wait for
+    /// one in arrival order. Bounded by `solve_slots`, so the queue is too.
+    pub solve_threads: Arc<Semaphore>,
+    /// Solves admitted now (computing or waiting for a thread), HTTP and (later) WebSocket
+    /// alike; reported by `/healthz`.
     pub active_solves: AtomicUsize,
     /// Becomes `true` when graceful shutdown begins. Short requests simply finish; long-lived
     /// handlers (a WebSocket stream) watch it to close with 1001.
@@ -54,7 +58,16 @@ impl AppState {
     /// State for a server with `config`, told of shutdown through `shutdown`.
     pub fn new(config: Config, shutdown: watch::Receiver<bool>) -> Self {
         let slots = Arc::new(Semaphore::new(config.max_concurrent_solves.max(1)));
-        Self { inner: Arc::new(Shared { config, solve_slots: slots, active_solves: AtomicUsize::new(0), shutdown }) }
+        let threads = Arc::new(Semaphore::new(config.solve_threads.max(1)));
+        Self {
+            inner: Arc::new(Shared {
+                config,
+                solve_slots: slots,
+                solve_threads: threads,
+                active_solves: AtomicUsize::new(0),
+                shutdown,
+            }),
+        }
     }
 
     /// Takes a solve slot, or `Err(503)` when all are in use. The slot is released when the
@@ -102,19 +115,21 @@ pub struct Solved {
     pub serialize_time: Duration,
 }
 
-/// Runs a solve within `budget` and serialises its response. `cancelled` is polled at every
+/// Runs a solve until `deadline` (`budget` after its admission, for the error message) and
+/// serialises its response. `cancelled` is polled at every
 /// path point of every method (the progress callback), so a client that went away stops the
 /// work. Synchronous: call it from a blocking thread.
 pub fn solve_to_json(
     spec: &SolveSpec,
+    deadline: Instant,
     budget: Duration,
     cancelled: &dyn Fn() -> bool,
     pretty: bool,
 ) -> Result<Solved, ApiError> {
     let started = Instant::now();
     let mut progress = |_: &crate::solvers::StepReport| if cancelled() { Flow::Stop } else { Flow::Continue };
-    let outcome = solve(spec, &mut progress, Some(started + budget))
-        .map_err(|e| ApiError::from_solve(e, Some(&spec.path), budget))?;
+    let outcome =
+        solve(spec, &mut progress, Some(deadline)).map_err(|e| ApiError::from_solve(e, Some(&spec.path), budget))?;
     let solve_time = started.elapsed();
     let response = response::SolveResponse::from(outcome);
     // About 1 kB per point for four methods: sized once instead of doubling a dozen times.

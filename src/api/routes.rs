@@ -4,6 +4,7 @@
 use std::sync::Arc;
 use std::sync::LazyLock;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 
 use axum::extract::{DefaultBodyLimit, State};
 use axum::http::{HeaderValue, Method, Uri, header};
@@ -128,14 +129,18 @@ pub async fn solve(
 ) -> Result<Response, ApiError> {
     let spec = request.to_spec(&state.config.limits).map_err(ApiError::invalid)?;
     let slot = state.try_solve_slot()?;
+    let budget = state.config.solve_timeout;
+    let deadline = Instant::now() + budget;
+    // Wait for a solve thread (first come, first served); a client that leaves meanwhile
+    // drops this future and its place in the queue.
+    let thread = state.solve_threads.clone().acquire_owned().await.map_err(|e| ApiError::internal(&e))?;
     let cancel = CancelOnDrop(Arc::new(AtomicBool::new(false)));
     let cancelled = cancel.0.clone();
-    let budget = state.config.solve_timeout;
     let span = tracing::Span::current();
     let solved = tokio::task::spawn_blocking(move || {
         let _span = span.entered();
-        let _slot = slot;
-        solve_to_json(&spec, budget, &|| cancelled.load(Ordering::Relaxed), false)
+        let (_slot, _thread) = (slot, thread);
+        solve_to_json(&spec, deadline, budget, &|| cancelled.load(Ordering::Relaxed), false)
     })
     .in_current_span()
     .await
