@@ -60,6 +60,30 @@ pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     Ok(value)
 }
 
+/// [`parse_json`] for an envelope: the top-level fields named in `take` are removed first and
+/// returned as they are, the rest is parsed as a `T` (with `T`'s own checks, unknown fields
+/// included). For the WebSocket, whose message is a SolveRequest plus `pace_ms`.
+pub fn parse_json_taking<T: DeserializeOwned>(
+    bytes: &[u8],
+    take: &[&str],
+) -> Result<(T, serde_json::Map<String, serde_json::Value>), ApiError> {
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let value: serde_json::Value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        classify(if path == "." { String::new() } else { path }, e.into_inner())
+    })?;
+    de.end().map_err(|e| classify(String::new(), e))?;
+    let serde_json::Value::Object(mut map) = value else {
+        return Err(ApiError::schema(String::new(), "expected a JSON object".into()));
+    };
+    let taken = take.iter().filter_map(|k| map.remove_entry(*k)).collect();
+    let Object(parsed) = serde_path_to_error::deserialize(serde_json::Value::Object(map)).map_err(|e| {
+        let path = e.path().to_string();
+        classify(if path == "." { String::new() } else { path }, e.into_inner())
+    })?;
+    Ok((parsed, taken))
+}
+
 /// Objects only. serde's derived structs also accept a JSON array of their fields in order
 /// (`[]` would be an empty request); the wire format has named fields only, so a struct is
 /// read through these.
@@ -184,6 +208,19 @@ mod tests {
         assert_eq!(err(r#"[1]"#), (422, "".into()));
         assert_eq!(err(r#"[]"#), (422, "".into()));
         assert_eq!(err(r#"{"inner": [1]}"#), (422, "inner".into()));
+    }
+
+    #[test]
+    fn envelope_fields_are_taken_out_first() {
+        let (o, taken) = parse_json_taking::<Outer>(br#"{"inner": {"x": 1}, "pace_ms": 5}"#, &["pace_ms"]).unwrap();
+        assert_eq!(o.inner.unwrap().x, 1.0);
+        assert_eq!(taken["pace_ms"], 5);
+        let e = parse_json_taking::<Outer>(br#"{"inner": {"x": true}, "pace_ms": 5}"#, &["pace_ms"]).unwrap_err();
+        assert_eq!((e.status().as_u16(), e.problem().errors[0].path.as_str()), (422, "inner.x"));
+        let e = parse_json_taking::<Outer>(br#"{"pace": 5}"#, &["pace_ms"]).unwrap_err();
+        assert_eq!(e.problem().errors[0].path, "pace");
+        assert_eq!(parse_json_taking::<Outer>(br#"{"inner": "#, &[]).unwrap_err().status().as_u16(), 400);
+        assert_eq!(parse_json_taking::<Outer>(br#"[]"#, &[]).unwrap_err().status().as_u16(), 422);
     }
 
     #[test]
