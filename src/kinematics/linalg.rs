@@ -81,22 +81,28 @@ impl Cholesky5 {
     }
 }
 
-/// J Jᵀ for a 5-row J, exploiting symmetry.
+/// J Jᵀ for a 5-row J, exploiting symmetry (on the column-major storage: five contiguous
+/// entries per joint).
 #[inline]
 pub fn gram5(j: &Matrix5xX<f64>) -> Matrix5<f64> {
-    let mut a = Matrix5::zeros();
-    for c in 0..j.ncols() {
-        let col = j.fixed_view::<5, 1>(0, c);
+    let mut acc = [0.0; 15];
+    for col in j.as_slice().chunks_exact(5) {
+        let c: &[f64; 5] = col.try_into().expect("chunks of 5");
+        let mut k = 0;
         for r in 0..5 {
-            let v = col[r];
-            for k in 0..=r {
-                a[(r, k)] += v * col[k];
+            for m in 0..=r {
+                acc[k] += c[r] * c[m];
+                k += 1;
             }
         }
     }
+    let mut a = Matrix5::zeros();
+    let mut k = 0;
     for r in 0..5 {
-        for k in r + 1..5 {
-            a[(r, k)] = a[(k, r)];
+        for m in 0..=r {
+            a[(r, m)] = acc[k];
+            a[(m, r)] = acc[k];
+            k += 1;
         }
     }
     a
@@ -203,6 +209,64 @@ impl NullSpace {
     }
 }
 
+/// N Nᵀ g for the null space of `j` (see [`NullSpace`]), with the common sizes (6–8 joints)
+/// on fixed-size arrays the compiler can unroll; it runs once per path point.
+pub fn project_null(j: &Matrix5xX<f64>, g: &DVector<f64>) -> DVector<f64> {
+    match j.ncols() {
+        6 => project_fixed::<6>(j, g),
+        7 => project_fixed::<7>(j, g),
+        8 => project_fixed::<8>(j, g),
+        _ => NullSpace::new(j).project(g),
+    }
+}
+
+fn project_fixed<const N: usize>(j: &Matrix5xX<f64>, g: &DVector<f64>) -> DVector<f64> {
+    // Columns of Jᵀ (N × 5) as arrays: a[c][r] = J[c][r].
+    let mut a = [[0.0; N]; 5];
+    for (r, col) in j.as_slice().chunks_exact(5).enumerate() {
+        for c in 0..5 {
+            a[c][r] = col[c];
+        }
+    }
+    let mut v = [[0.0; N]; 5];
+    for k in 0..5 {
+        let norm = (k..N).map(|r| a[k][r] * a[k][r]).sum::<f64>().sqrt();
+        for r in k..N {
+            v[k][r] = a[k][r];
+        }
+        v[k][k] -= if a[k][k] > 0.0 { -norm } else { norm };
+        let vnorm2: f64 = (k..N).map(|r| v[k][r] * v[k][r]).sum();
+        if vnorm2 > 0.0 {
+            let s = (2.0 / vnorm2).sqrt();
+            for r in k..N {
+                v[k][r] *= s;
+            }
+            for c in k..5 {
+                let dot: f64 = (k..N).map(|r| v[k][r] * a[c][r]).sum();
+                for r in k..N {
+                    a[c][r] -= dot * v[k][r];
+                }
+            }
+        }
+    }
+    let mut out = DVector::zeros(N);
+    for col in 5..N {
+        let mut x = [0.0; N];
+        x[col] = 1.0;
+        for vk in v.iter().rev() {
+            let dot: f64 = (0..N).map(|r| vk[r] * x[r]).sum();
+            for r in 0..N {
+                x[r] -= dot * vk[r];
+            }
+        }
+        let along: f64 = (0..N).map(|r| x[r] * g[r]).sum();
+        for r in 0..N {
+            out[r] += along * x[r];
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -241,6 +305,7 @@ mod tests {
             }
             let g = DVector::from_fn(n, |i, _| (i as f64 + 1.0).ln());
             let p = ns.project(&g);
+            assert!((project_null(&j, &g) - &p).amax() < 1e-14, "fixed-size path agrees");
             assert!((&j * &p).amax() < 1e-12);
             assert!((ns.project(&p) - &p).amax() < 1e-14);
         }

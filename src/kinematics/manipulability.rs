@@ -56,10 +56,20 @@ pub fn task_manipulability_gradient_from(
     jt: &nalgebra::Matrix5xX<f64>,
     task: &BeamTask,
 ) -> (f64, DVector<f64>) {
-    let n = jt.ncols();
     let Some(ch) = Cholesky5::new(&gram5(jt)) else {
-        return (0.0, DVector::zeros(n));
+        return (0.0, DVector::zeros(jt.ncols()));
     };
+    task_manipulability_gradient_factored(terms, jt, task, &ch)
+}
+
+/// The gradient given the Cholesky factor of J Jᵀ as well (the solvers have it).
+pub fn task_manipulability_gradient_factored(
+    terms: &JacobianTerms,
+    jt: &nalgebra::Matrix5xX<f64>,
+    task: &BeamTask,
+    ch: &Cholesky5,
+) -> (f64, DVector<f64>) {
+    let n = jt.ncols();
     let w = ch.sqrt_det();
     // G = A⁻¹ J (5 × n), so tr(J⁺ ∂J_k) = Σ_c G[:, c] · ∂J_k[:, c].
     let g = ch.solve_columns(jt);

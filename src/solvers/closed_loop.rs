@@ -18,6 +18,7 @@ use nalgebra::{DVector, Matrix5xX, Vector5};
 use super::differential::{Damping, Evaluation, feed_forward, task_error};
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
 use crate::kinematics::jacobian::JacobianTerms;
+use crate::kinematics::linalg::Cholesky5;
 use crate::kinematics::{BeamTask, Pose, Robot};
 
 /// Parameters of the closed-loop method.
@@ -43,13 +44,15 @@ impl Default for ClosedLoopParams {
 
 /// Something that adds a null-space joint velocity at each point: the objective's gradient.
 pub trait Secondary {
-    /// ∇w at `q`, given the kinematics there (`terms` and the task Jacobian `jt` of `beam`).
+    /// ∇w at `q`, given the kinematics there: `terms`, the task Jacobian `jt` of `beam`, and
+    /// the Cholesky factor of the undamped J Jᵀ when available.
     fn gradient(
         &mut self,
         robot: &Robot,
         q: &[f64],
         terms: &JacobianTerms,
         jt: &Matrix5xX<f64>,
+        factor: Option<&Cholesky5>,
         beam: &BeamTask,
     ) -> DVector<f64>;
 }
@@ -181,7 +184,7 @@ pub(crate) fn track(
             && let Some(terms) = state.terms()
             && state.invertible()
         {
-            let g = sec.gradient(robot, q.as_slice(), terms, &state.jt, beam);
+            let g = sec.gradient(robot, q.as_slice(), terms, &state.jt, state.undamped_factor(), beam);
             let pg = state.project_null(&g);
             trace.projected.push(pg.norm());
             trace.gradient.push(g.norm());

@@ -5,7 +5,7 @@
 use nalgebra::{DVector, Matrix5, Matrix5xX, Matrix6xX, Vector3, Vector5};
 
 use crate::kinematics::jacobian::JacobianTerms;
-use crate::kinematics::linalg::{Cholesky5, NullSpace, gram5};
+use crate::kinematics::linalg::{Cholesky5, gram5, project_null};
 use crate::kinematics::{BeamTask, Pose, Robot};
 
 /// The 5-vector task error of `reached` against `desired`: position p_d − p (mm), then the
@@ -130,6 +130,11 @@ impl Evaluation {
         self.damped = lambda2 > 0.0 && self.chol.is_some();
     }
 
+    /// The Cholesky factor of the undamped J Jᵀ, when it exists and no damping is in use.
+    pub fn undamped_factor(&self) -> Option<&Cholesky5> {
+        if self.damped { None } else { self.chol.as_ref() }
+    }
+
     /// Whether J⁺ can be applied.
     pub fn invertible(&self) -> bool {
         self.chol.is_some()
@@ -151,10 +156,11 @@ impl Evaluation {
     }
 
     /// (I − J⁺J) g: the component of `g` that leaves the task unchanged, by an orthonormal
-    /// null-space basis (see [`NullSpace`] for why not by subtraction). With damping active
+    /// null-space basis (see [`NullSpace`](crate::kinematics::linalg::NullSpace) for why not by
+    /// subtraction). With damping active
     /// this is still the projector of the undamped J.
     pub fn project_null(&self, g: &DVector<f64>) -> DVector<f64> {
-        NullSpace::new(&self.jt).project(g)
+        project_null(&self.jt, g)
     }
 
     /// The Jacobian's terms, if kept.

@@ -18,7 +18,8 @@ use nalgebra::{DVector, Matrix5xX};
 use super::closed_loop::{ClosedLoopParams, Secondary, track};
 use super::{Control, Problem, Run, Stats, Stopped};
 use crate::kinematics::jacobian::JacobianTerms;
-use crate::kinematics::manipulability::task_manipulability_gradient_from;
+use crate::kinematics::linalg::Cholesky5;
+use crate::kinematics::manipulability::{task_manipulability_gradient_factored, task_manipulability_gradient_from};
 use crate::kinematics::{BeamTask, Robot};
 
 /// The secondary objective w(q) to increase.
@@ -112,10 +113,14 @@ impl Secondary for Gradient {
         q: &[f64],
         terms: &JacobianTerms,
         jt: &Matrix5xX<f64>,
+        factor: Option<&Cholesky5>,
         beam: &BeamTask,
     ) -> DVector<f64> {
         match (self.objective, self.mode) {
-            (Objective::Manipulability, GradientMode::Analytic) => task_manipulability_gradient_from(terms, jt, beam).1,
+            (Objective::Manipulability, GradientMode::Analytic) => match factor {
+                Some(ch) => task_manipulability_gradient_factored(terms, jt, beam, ch).1,
+                None => task_manipulability_gradient_from(terms, jt, beam).1,
+            },
             (Objective::Manipulability, GradientMode::Numeric) => {
                 robot.task_manipulability_gradient_numeric(q, beam, 1e-6)
             }
