@@ -57,7 +57,9 @@ fn main() {
 
     // The client gets its own single thread, like an external load generator would.
     let client_rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let cpu_before = process_cpu_time();
     let result = client_rt.block_on(load(addr, connections, Duration::from_secs(secs)));
+    let cpu = process_cpu_time().zip(cpu_before).map(|(after, before)| after.saturating_sub(before));
     let mut latencies = result.latencies;
     latencies.sort_unstable();
     let pct =
@@ -76,6 +78,28 @@ fn main() {
         ms(latencies.last().copied()),
         result.bytes as f64 / latencies.len().max(1) as f64 / 1e3,
     );
+    // CPU per request does not depend on what else runs on the machine, unlike requests/s.
+    if let Some(cpu) = cpu
+        && !latencies.is_empty()
+    {
+        let per_request = cpu.as_secs_f64() / latencies.len() as f64;
+        println!(
+            "CPU of this process (server and load generator): {:.0} µs per request, so at most {:.0} requests/s \
+             on {cores} otherwise idle cores",
+            per_request * 1e6,
+            cores as f64 / per_request
+        );
+    }
+}
+
+/// User + system CPU time of this process so far (Linux `/proc`, USER_HZ = 100).
+fn process_cpu_time() -> Option<Duration> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are the 14th and 15th.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    Some(Duration::from_millis(ticks * 10))
 }
 
 /// In-process, no HTTP: the solver, then the wire conversion and `serde_json::to_vec`.
