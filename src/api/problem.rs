@@ -200,7 +200,7 @@ impl ApiError {
                 "Time budget exceeded",
                 format!(
                     "the solve did not finish within the server's time budget of {} ms and was stopped; \
-                     use fewer points or methods, or run `laserkin solve` locally",
+                     use fewer points or methods, or a larger budget (--solve-timeout-ms)",
                     budget.as_millis()
                 ),
             ),
