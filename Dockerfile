@@ -21,9 +21,10 @@ ENV CARGO_PROFILE_RELEASE_DEBUG=0 \
 
 # 1. Dependencies, in their own layer: it is rebuilt only when Cargo.toml or Cargo.lock change.
 #    Cargo refuses a manifest whose targets have no source, so every target it names
-#    ([[bin]], [[bench]], [[test]], [[example]], explicit path or the default one) gets a stub,
-#    as do src/main.rs and src/lib.rs. The stubs and the crate's own artifacts are removed again,
-#    so nothing built from a stub can outlive this layer.
+#    ([lib], [[bin]], [[bench]], [[test]], [[example]], explicit path or the default one, and an
+#    explicit `build = "…"` script) gets a stub, as do src/main.rs and src/lib.rs. The stubs
+#    and the crate's own artifacts are removed again, so nothing built from a stub can outlive
+#    this layer.
 COPY Cargo.toml Cargo.lock ./
 RUN set -eu; \
     awk -F'"' ' \
@@ -36,7 +37,10 @@ RUN set -eu; \
         kind = ""; name = ""; path = ""; \
       } \
       /^[ \t]*\[\[(bin|bench|test|example)\]\]/ { flush(); kind = $0; gsub(/[][ \t]/, "", kind); next } \
-      /^[ \t]*\[/ { flush(); next } \
+      /^[ \t]*\[lib\]/ { flush(); kind = "lib"; next } \
+      /^[ \t]*\[package\]/ { flush(); pkg = 1; next } \
+      /^[ \t]*\[/ { flush(); pkg = 0; next } \
+      pkg && /^[ \t]*build[ \t]*=[ \t]*"/ { print $2 } \
       kind != "" && /^[ \t]*name[ \t]*=/ { name = $2 } \
       kind != "" && /^[ \t]*path[ \t]*=/ { path = $2 } \
       END { flush() }' Cargo.toml > /tmp/stubs; \

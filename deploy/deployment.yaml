@@ -7,7 +7,8 @@
 #   at once peaked at 429 MiB (VmHWM), and the container kept serving under a 768 MiB limit.
 #   Hence memory request 128Mi (steady load with headroom), limit 768Mi (the worst case + 75%).
 # - CPU: a default solve (all four methods) takes about 1 ms of one core. Request 500m (the
-#   HPA's 100%), limit 2 cores, and LASERKIN_SOLVE_THREADS=2 to match: solves computing at once, one per core.
+#   HPA's 100%), limit 2 cores, and LASERKIN_SOLVE_THREADS=2 to match (solves computing at
+#   once: one per core).
 apiVersion: apps/v1
 kind: Deployment
 metadata:
