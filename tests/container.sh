@@ -10,11 +10,11 @@
 #
 # Environment: IMAGE (default localhost/laserkin:test), SHARED_CONTAINER (default
 # <repo>/../shared/container, where make-base-images and the podman wrapper live),
-# LOAD_REQUESTS (default 400), KEEP_IMAGE=1 to keep the image afterwards (kept by default).
+# LOAD_REQUESTS (default 400). The image is kept afterwards (its layers are the next build's cache).
 # Ends with `container: N passed, N failed, N skipped`; exits non-zero on any failure.
 set -euo pipefail
 
-root=$(git -C "$(dirname "$0")" rev-parse --show-toplevel)
+root=$(git -C "$(dirname "$0")" rev-parse --show-toplevel 2>/dev/null || (cd "$(dirname "$0")/.." && pwd))
 shared=${SHARED_CONTAINER:-$root/../shared/container}
 shared=$(cd "$shared" && pwd)
 pm="$shared/podman"
