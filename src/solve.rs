@@ -281,22 +281,7 @@ pub fn solve(
     let mut control = Control::new(progress, deadline);
 
     // Reach, before any solver runs.
-    let mut unreachable = Vec::new();
-    if let Some(g) = &geometry {
-        for (i, pose) in path.poses.iter().enumerate() {
-            if let Err(e) = g.reachability(robot, pose) {
-                unreachable.push(UnreachablePoint {
-                    index: i,
-                    position: pose.translation.into(),
-                    reason: e.to_string(),
-                });
-            }
-        }
-    }
-    if !unreachable.is_empty() {
-        unreachable.truncate(UNREACHABLE_LISTED);
-        return Err(SolveError::Unreachable(unreachable));
-    }
+    check_reach(robot, &path)?;
     control.check_deadline()?;
 
     let problem = Problem { robot, geometry: geometry.as_ref(), path: &path };
@@ -362,6 +347,23 @@ pub fn solve(
         None => Vec::new(),
     };
     Ok(SolveOutcome { path, results, warnings, comparison, initial_q })
+}
+
+/// Every point of `path` the arm cannot reach (for arms of the closed-form family; others are
+/// found out by the solvers), as [`SolveError::Unreachable`] with at most 50 listed.
+pub fn check_reach(robot: &Robot, path: &CuttingPath) -> Result<(), SolveError> {
+    let Ok(g) = ArmGeometry::of(robot) else { return Ok(()) };
+    let mut unreachable = Vec::new();
+    for (i, pose) in path.poses.iter().enumerate() {
+        if let Err(e) = g.reachability(robot, pose) {
+            unreachable.push(UnreachablePoint { index: i, position: pose.translation.into(), reason: e.to_string() });
+        }
+    }
+    if unreachable.is_empty() {
+        return Ok(());
+    }
+    unreachable.truncate(UNREACHABLE_LISTED);
+    Err(SolveError::Unreachable(unreachable))
 }
 
 /// The configuration at point 0 that the differential methods start from: the closed form in

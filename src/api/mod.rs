@@ -6,7 +6,8 @@
 //! - [`kinematics`]: `POST /fk` and `POST /ik`;
 //! - [`problem`]: RFC 9457 problem details, the one error shape;
 //! - [`json`]: the JSON extractor whose rejection is a problem with the offending path;
-//! - [`routes`]: the handlers and the router.
+//! - [`routes`]: the handlers and the router;
+//! - [`ws`]: `GET /ws/solve`, the streamed null-space solve.
 
 pub mod json;
 pub mod kinematics;
@@ -14,6 +15,7 @@ pub mod problem;
 pub mod request;
 pub mod response;
 pub mod routes;
+pub mod ws;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -165,6 +167,7 @@ pub fn solve_to_json(
     ),
     paths(
         routes::solve,
+        ws::ws_solve,
         routes::forward_kinematics,
         routes::inverse_kinematics,
         routes::defaults,

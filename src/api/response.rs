@@ -297,7 +297,8 @@ impl From<&Warning> for WarningEntry {
 }
 
 impl Trajectory {
-    fn from_path(path: &CuttingPath) -> Self {
+    /// The wire form of a built path.
+    pub fn from_path(path: &CuttingPath) -> Self {
         Self {
             time: path.time.clone(),
             positions: path.poses.iter().map(|p| p.translation.into()).collect(),

@@ -44,6 +44,7 @@ pub fn router(state: AppState) -> Router {
         .route("/defaults", get(defaults))
         .route("/openapi.json", get(openapi_document))
         .route("/solve", post(solve))
+        .route("/ws/solve", get(super::ws::ws_solve))
         .route("/fk", post(forward_kinematics))
         .route("/ik", post(inverse_kinematics))
         .merge(swagger)

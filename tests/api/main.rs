@@ -9,3 +9,4 @@ mod limits;
 mod openapi;
 mod shutdown;
 mod solve;
+mod ws;

@@ -1,0 +1,346 @@
+//! `GET /ws/solve`: the null-space optimisation streamed step by step (DESIGN.md).
+//!
+//! The client sends one SolveRequest as a text message (plus `pace_ms`, 0–1000, at the top
+//! level); the server answers `started`, one `step` per path point of the null-space method,
+//! `result` (the SolveResponse fields at the top level) and `done`, then closes with 1000.
+//! Bad input: an `error` message (the problem document's fields) and close 1008; all solve
+//! slots busy: `error` with status 503 and close 1013; shutdown: close 1001.
+//!
+//! Backpressure: steps leave the solver thread through a bounded channel, so a slow client
+//! stalls the solver instead of buffering without bound; a client that goes away (or stops
+//! reading) drops the channel's receiver and the solver's progress callback says stop, which
+//! frees the solve slot.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use axum::extract::State;
+use axum::extract::ws::{CloseFrame, Message, WebSocket, WebSocketUpgrade};
+use axum::response::Response;
+use futures_util::stream::{SplitSink, SplitStream};
+use futures_util::{SinkExt, StreamExt};
+use serde::Serialize;
+use tokio::sync::mpsc;
+use tracing::Instrument;
+
+use super::json::parse_json_taking;
+use super::problem::ApiError;
+use super::request::SolveRequest;
+use super::response::{SolveResponse, Trajectory};
+use super::{AppState, SolveSlot};
+use crate::solve::{SolveSpec, check_reach, solve};
+use crate::solvers::{Flow, Method, StepReport};
+
+/// How long a client may take to send its request after the upgrade.
+const REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
+/// Steps buffered between the solver thread and the socket: enough to keep the socket busy,
+/// small enough that a stalled client stalls the solver within a few steps.
+const STEP_BUFFER: usize = 16;
+/// Keep-alive pings on an otherwise quiet connection.
+const PING_INTERVAL: Duration = Duration::from_secs(15);
+/// The largest `pace_ms`.
+pub const MAX_PACE_MS: u64 = 1000;
+
+/// Close codes (RFC 6455 §7.4.1).
+const NORMAL: u16 = 1000;
+const GOING_AWAY: u16 = 1001;
+const POLICY: u16 = 1008;
+const TRY_AGAIN_LATER: u16 = 1013;
+
+/// Stream a null-space solve.
+///
+/// WebSocket (upgrade with `GET`). Send one SolveRequest as a text message, optionally with
+/// `pace_ms` (0–1000) at the top level to slow the stream down for a person to watch. The
+/// server sends `{"type":"started", points, methods, trajectory}`, then one
+/// `{"type":"step","method":"nullspace","index", joints, position_error, orientation_error,
+/// manipulability, manipulability_baseline, projected_gradient_norm}` per path point, then
+/// `{"type":"result", ...SolveResponse}` and `{"type":"done"}`, and closes with 1000. Invalid
+/// input: `{"type":"error", status, title, detail, errors}` and close 1008; all solve slots busy:
+/// the same with status 503 and close 1013; server shutdown: close 1001. Disconnecting cancels
+/// the solve.
+#[utoipa::path(
+    get,
+    path = "/ws/solve",
+    tag = "solve",
+    responses(
+        (status = 101, description = "Switching to the WebSocket protocol"),
+        (status = 400, description = "Not a WebSocket upgrade request"),
+    )
+)]
+pub async fn ws_solve(State(state): State<AppState>, ws: WebSocketUpgrade) -> Response {
+    let limit = state.config.body_limit;
+    let span = tracing::Span::current();
+    ws.max_message_size(limit).max_frame_size(limit).on_upgrade(move |socket| stream(socket, state).instrument(span))
+}
+
+type Tx = SplitSink<WebSocket, Message>;
+type Rx = SplitStream<WebSocket>;
+
+/// The `step` message.
+#[derive(Serialize)]
+struct StepMessage<'a> {
+    r#type: &'static str,
+    method: &'static str,
+    index: usize,
+    joints: &'a [f64],
+    position_error: f64,
+    orientation_error: f64,
+    manipulability: f64,
+    manipulability_baseline: Option<f64>,
+    projected_gradient_norm: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct StartedMessage<'a> {
+    r#type: &'static str,
+    points: usize,
+    methods: Vec<&'static str>,
+    pace_ms: u64,
+    trajectory: &'a Trajectory,
+}
+
+#[derive(Serialize)]
+struct ResultMessage<'a> {
+    r#type: &'static str,
+    #[serde(flatten)]
+    response: &'a SolveResponse,
+}
+
+/// The `error` message: the problem document's fields, `type` being `error` (the problem's own
+/// type URI moves to `problem_type`).
+fn error_message(e: &ApiError) -> String {
+    let mut v = serde_json::to_value(e.problem()).unwrap_or_else(|_| serde_json::json!({}));
+    if let Some(map) = v.as_object_mut() {
+        if let Some(t) = map.remove("type") {
+            map.insert("problem_type".into(), t);
+        }
+        map.insert("type".into(), "error".into());
+    }
+    v.to_string()
+}
+
+async fn close(tx: &mut Tx, code: u16, reason: &str) {
+    let _ = tx.send(Message::Close(Some(CloseFrame { code, reason: reason.into() }))).await;
+    let _ = tx.close().await;
+}
+
+async fn fail(tx: &mut Tx, e: &ApiError) {
+    let code = if e.status().as_u16() == 503 { TRY_AGAIN_LATER } else { POLICY };
+    let _ = tx.send(Message::Text(error_message(e).into())).await;
+    close(tx, code, e.problem().title.as_str()).await;
+}
+
+/// The first data message, as bytes; `None` when the client closed or went silent.
+async fn read_request(rx: &mut Rx) -> Option<Vec<u8>> {
+    loop {
+        match rx.next().await? {
+            Ok(Message::Text(t)) => return Some(t.as_bytes().to_vec()),
+            Ok(Message::Binary(b)) => return Some(b.to_vec()),
+            Ok(Message::Close(_)) | Err(_) => return None,
+            Ok(Message::Ping(_) | Message::Pong(_)) => {}
+        }
+    }
+}
+
+fn parse(bytes: &[u8], state: &AppState) -> Result<(SolveSpec, u64), ApiError> {
+    let (request, taken): (SolveRequest, _) = parse_json_taking(bytes, &["pace_ms"])?;
+    let pace = match taken.get("pace_ms") {
+        None | Some(serde_json::Value::Null) => 0,
+        Some(v) => match v.as_u64() {
+            Some(p) if p <= MAX_PACE_MS => p,
+            _ => {
+                return Err(ApiError::invalid(vec![crate::error::FieldError::new(
+                    "pace_ms",
+                    format!("must be an integer number of milliseconds in [0, {MAX_PACE_MS}]"),
+                )]));
+            }
+        },
+    };
+    let spec = request.to_spec(&state.config.limits).map_err(ApiError::invalid)?;
+    Ok((spec, pace))
+}
+
+async fn stream(socket: WebSocket, state: AppState) {
+    let (mut tx, mut rx) = socket.split();
+    let mut shutdown = state.shutdown.clone();
+    let shutting_down = *shutdown.borrow();
+    if shutting_down {
+        return close(&mut tx, GOING_AWAY, "server shutting down").await;
+    }
+    let bytes = tokio::select! {
+        r = tokio::time::timeout(REQUEST_TIMEOUT, read_request(&mut rx)) => match r {
+            Ok(Some(b)) => b,
+            Ok(None) => return,
+            Err(_) => return close(&mut tx, POLICY, "no request within 10 s").await,
+        },
+        _ = until_shutdown(&mut shutdown) => return close(&mut tx, GOING_AWAY, "server shutting down").await,
+    };
+    let (spec, pace_ms) = match parse(&bytes, &state) {
+        Ok(p) => p,
+        Err(e) => return fail(&mut tx, &e).await,
+    };
+    // Out-of-reach points are bad input too: refused before anything is streamed.
+    let path = spec.path.build();
+    if let Err(e) = check_reach(&spec.robot, &path) {
+        return fail(&mut tx, &ApiError::from_solve(e, Some(&spec.path), state.config.solve_timeout)).await;
+    }
+    let slot = match state.try_solve_slot() {
+        Ok(s) => s,
+        Err(e) => return fail(&mut tx, &e).await,
+    };
+    let methods: Vec<&'static str> = spec.methods.iter().map(|m| m.name()).collect();
+    let started = StartedMessage {
+        r#type: "started",
+        points: path.len(),
+        methods,
+        pace_ms,
+        trajectory: &Trajectory::from_path(&path),
+    };
+    let started = serde_json::to_string(&started).unwrap_or_default();
+    if tx.send(Message::Text(started.into())).await.is_err() {
+        return;
+    }
+    let streamed_steps = if spec.methods.contains(&Method::Nullspace) { path.len() } else { 0 };
+    drop(path);
+    run(tx, rx, shutdown, state, spec, slot, pace_ms, streamed_steps).await;
+}
+
+#[allow(clippy::too_many_arguments)]
+async fn run(
+    mut tx: Tx,
+    mut rx: Rx,
+    mut shutdown: tokio::sync::watch::Receiver<bool>,
+    state: AppState,
+    spec: SolveSpec,
+    slot: SolveSlot,
+    pace_ms: u64,
+    streamed_steps: usize,
+) {
+    // The budget of a paced stream includes its pacing.
+    let budget = state.config.solve_timeout + Duration::from_millis(pace_ms * streamed_steps as u64);
+    let deadline = Instant::now() + budget;
+    let thread = tokio::select! {
+        t = state.solve_threads.clone().acquire_owned() => match t {
+            Ok(t) => t,
+            Err(e) => return fail(&mut tx, &ApiError::internal(&e)).await,
+        },
+        _ = client_gone(&mut rx) => return,
+        _ = until_shutdown(&mut shutdown) => return close(&mut tx, GOING_AWAY, "server shutting down").await,
+    };
+    let cancel = Arc::new(AtomicBool::new(false));
+    let (step_tx, mut step_rx) = mpsc::channel::<String>(STEP_BUFFER);
+    let solver_cancel = cancel.clone();
+    let span = tracing::Span::current();
+    let solver = tokio::task::spawn_blocking(move || {
+        let _span = span.entered();
+        // Held until the solver really ends, even if the client left long before.
+        let (_slot, _thread) = (slot, thread);
+        let mut progress = move |s: &StepReport| {
+            if solver_cancel.load(Ordering::Relaxed) {
+                return Flow::Stop;
+            }
+            if s.method != Method::Nullspace {
+                return Flow::Continue;
+            }
+            let msg = StepMessage {
+                r#type: "step",
+                method: "nullspace",
+                index: s.index,
+                joints: s.q,
+                position_error: s.position_error,
+                orientation_error: s.orientation_error,
+                manipulability: s.manipulability,
+                manipulability_baseline: s.manipulability_baseline,
+                projected_gradient_norm: s.projected_gradient_norm,
+            };
+            let text = serde_json::to_string(&msg).unwrap_or_default();
+            // Blocks while the buffer is full: the client's pace is the solver's pace.
+            if step_tx.blocking_send(text).is_err() { Flow::Stop } else { Flow::Continue }
+        };
+        let outcome = solve(&spec, &mut progress, Some(deadline));
+        // Closing the step channel ends the stream loop; the result follows.
+        drop(progress);
+        match outcome {
+            Ok(o) => {
+                let response = SolveResponse::from(o);
+                Ok(serde_json::to_string(&ResultMessage { r#type: "result", response: &response }).unwrap_or_default())
+            }
+            Err(e) => Err(ApiError::from_solve(e, Some(&spec.path), budget)),
+        }
+    });
+
+    let mut ping = tokio::time::interval_at(tokio::time::Instant::now() + PING_INTERVAL, PING_INTERVAL);
+    let pace = Duration::from_millis(pace_ms);
+    loop {
+        let step = tokio::select! {
+            step = step_rx.recv() => step,
+            _ = client_gone(&mut rx) => {
+                cancel.store(true, Ordering::Relaxed);
+                return;
+            }
+            _ = until_shutdown(&mut shutdown) => {
+                cancel.store(true, Ordering::Relaxed);
+                return close(&mut tx, GOING_AWAY, "server shutting down").await;
+            }
+            _ = ping.tick() => {
+                if tx.send(Message::Ping(Vec::new().into())).await.is_err() {
+                    cancel.store(true, Ordering::Relaxed);
+                    return;
+                }
+                continue;
+            }
+        };
+        // `None`: the solver finished (its sender dropped).
+        let Some(text) = step else { break };
+        if tx.send(Message::Text(text.into())).await.is_err() {
+            cancel.store(true, Ordering::Relaxed);
+            return;
+        }
+        if !pace.is_zero() {
+            tokio::select! {
+                () = tokio::time::sleep(pace) => {}
+                _ = client_gone(&mut rx) => {
+                    cancel.store(true, Ordering::Relaxed);
+                    return;
+                }
+                _ = until_shutdown(&mut shutdown) => {
+                    cancel.store(true, Ordering::Relaxed);
+                    return close(&mut tx, GOING_AWAY, "server shutting down").await;
+                }
+            }
+        }
+    }
+    match solver.await {
+        Ok(Ok(result)) => {
+            if tx.send(Message::Text(result.into())).await.is_ok()
+                && tx.send(Message::Text(r#"{"type":"done"}"#.into())).await.is_ok()
+            {
+                close(&mut tx, NORMAL, "done").await;
+            }
+        }
+        Ok(Err(e)) => fail(&mut tx, &e).await,
+        Err(e) => fail(&mut tx, &ApiError::internal(&e)).await,
+    }
+}
+
+/// Completes when the client closes, errs, or sends a data message (one request per stream:
+/// a second one is a protocol misuse and also ends it). Pings and pongs are answered by the
+/// WebSocket layer and ignored here.
+async fn client_gone(rx: &mut Rx) {
+    loop {
+        match rx.next().await {
+            None | Some(Err(_)) | Some(Ok(Message::Close(_))) => return,
+            Some(Ok(Message::Text(_) | Message::Binary(_))) => return,
+            Some(Ok(Message::Ping(_) | Message::Pong(_))) => {}
+        }
+    }
+}
+
+/// Completes when graceful shutdown begins (the guard `wait_for` returns is dropped here, so
+/// the caller's future stays `Send`).
+async fn until_shutdown(shutdown: &mut tokio::sync::watch::Receiver<bool>) {
+    if shutdown.wait_for(|s| *s).await.is_err() {
+        // The sender is gone only once the server has stopped: treat as shutdown.
+    }
+}
