@@ -80,6 +80,10 @@ pub struct LimitArgs {
     /// Time budget of one solve from its admission, ms; a solve past it is stopped (503).
     #[arg(long, env = "LASERKIN_SOLVE_TIMEOUT_MS", default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..))]
     pub solve_timeout_ms: u64,
+    /// Recent POST /solve responses cached for identical requests (0: no cache; about 300 kB
+    /// each for the default task).
+    #[arg(long, env = "LASERKIN_CACHE_ENTRIES", default_value_t = 64, value_parser = clap::value_parser!(u64).range(0..=100_000))]
+    pub cache_entries: u64,
 }
 
 /// Options of `healthcheck`.
@@ -126,6 +130,7 @@ impl LimitArgs {
             solve_threads: self.solve_threads.map_or_else(|| Config::default().solve_threads, size),
             solve_timeout: Duration::from_millis(self.solve_timeout_ms),
             cors_origins: Vec::new(),
+            cache_entries: size(self.cache_entries),
         }
     }
 }

@@ -25,6 +25,9 @@ pub struct Config {
     /// Origins allowed to call the API from a browser page on another origin. Empty: no CORS
     /// headers at all, so only same-origin pages (the bundled viewer) can use the API.
     pub cors_origins: Vec<String>,
+    /// Recent `POST /solve` responses kept to answer identical requests without solving
+    /// again (0: no cache). About 300 kB per default-task response.
+    pub cache_entries: usize,
 }
 
 impl Default for Config {
@@ -36,6 +39,7 @@ impl Default for Config {
             solve_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             solve_timeout: Duration::from_secs(10),
             cors_origins: Vec::new(),
+            cache_entries: 64,
         }
     }
 }

@@ -5,10 +5,12 @@
 //! - [`response`]: `SolveResponse` from [`crate::solve::SolveOutcome`];
 //! - [`kinematics`]: `POST /fk` and `POST /ik`;
 //! - [`problem`]: RFC 9457 problem details, the one error shape;
+//! - [`cache`]: recent `POST /solve` responses;
 //! - [`json`]: the JSON extractor whose rejection is a problem with the offending path;
 //! - [`routes`]: the handlers and the router;
 //! - [`ws`]: `GET /ws/solve`, the streamed null-space solve.
 
+pub mod cache;
 pub mod json;
 pub mod kinematics;
 pub mod problem;
@@ -51,6 +53,8 @@ pub struct Shared {
     /// Solves admitted now (computing or waiting for a thread), HTTP and (later) WebSocket
     /// alike; reported by `/healthz`.
     pub active_solves: AtomicUsize,
+    /// Recent solve responses (see [`cache`]).
+    pub cache: cache::ResponseCache,
     /// Becomes `true` when graceful shutdown begins. Short requests simply finish; long-lived
     /// handlers (a WebSocket stream) watch it to close with 1001.
     pub shutdown: watch::Receiver<bool>,
@@ -61,12 +65,14 @@ impl AppState {
     pub fn new(config: Config, shutdown: watch::Receiver<bool>) -> Self {
         let slots = Arc::new(Semaphore::new(config.max_concurrent_solves.max(1)));
         let threads = Arc::new(Semaphore::new(config.solve_threads.max(1)));
+        let cache = cache::ResponseCache::new(config.cache_entries);
         Self {
             inner: Arc::new(Shared {
                 config,
                 solve_slots: slots,
                 solve_threads: threads,
                 active_solves: AtomicUsize::new(0),
+                cache,
                 shutdown,
             }),
         }

@@ -129,6 +129,18 @@ pub async fn solve(
     ApiJson(request): ApiJson<SolveRequest>,
 ) -> Result<Response, ApiError> {
     let spec = request.to_spec(&state.config.limits).map_err(ApiError::invalid)?;
+    // The cache key: the validated request written out in full (defaults filled in, methods in
+    // run order), so `{}` and the /defaults body share an entry and whitespace or key order
+    // do not matter; plus whether the methods were named (which changes what a missing closed
+    // form means).
+    let key = state.cache.enabled().then(|| {
+        let mut k = vec![u8::from(spec.methods_explicit)];
+        k.extend(serde_json::to_vec(&SolveRequest::from_spec(&spec)).unwrap_or_default());
+        k
+    });
+    if let Some(body) = key.as_deref().and_then(|k| state.cache.get(k)) {
+        return Ok(with_cache_header(json_body(body), "hit"));
+    }
     let slot = state.try_solve_slot()?;
     let budget = state.config.solve_timeout;
     let deadline = Instant::now() + budget;
@@ -152,11 +164,24 @@ pub async fn solve(
         solved.solve_time.as_secs_f64() * 1e3,
         solved.serialize_time.as_secs_f64() * 1e3
     );
-    let mut res = json_bytes(solved.body);
+    let body = axum::body::Bytes::from(solved.body);
+    if let Some(key) = key {
+        state.cache.insert(key, body.clone());
+    }
+    let mut res = json_body(body);
     if let Ok(v) = HeaderValue::from_str(&timing) {
         res.headers_mut().insert("server-timing", v);
     }
-    Ok(res)
+    Ok(with_cache_header(res, if state.cache.enabled() { "miss" } else { "off" }))
+}
+
+fn json_body(body: axum::body::Bytes) -> Response {
+    ([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body).into_response()
+}
+
+fn with_cache_header(mut res: Response, value: &'static str) -> Response {
+    res.headers_mut().insert("x-cache", HeaderValue::from_static(value));
+    res
 }
 
 /// Forward kinematics.

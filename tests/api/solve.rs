@@ -4,7 +4,7 @@
 use rand::{Rng, SeedableRng};
 use serde_json::{Value, json};
 
-use crate::helpers::{assert_no_stray_nulls, floats, matrix, spawn_app};
+use crate::helpers::{assert_no_stray_nulls, floats, matrix, spawn_app, spawn_app_with};
 
 /// Results appear in run order in the body (serde_json's `Value` sorts keys, the text does not).
 fn assert_in_order(text: &str, needles: &[&str]) {
@@ -219,4 +219,25 @@ async fn randomised_requests_never_fail_the_server() {
         assert!(!r.text.contains("NaN") && !r.text.contains("Infinity"));
     }
     assert!(ok > 5, "only {ok} of the random requests solved");
+}
+
+#[tokio::test]
+async fn identical_requests_are_answered_from_the_cache() {
+    let app = spawn_app().await;
+    let first = app.post_raw("/solve", r#"{"methods": ["analytic", "closed_loop"]}"#).await;
+    assert_eq!(first.headers["x-cache"], "miss");
+    // Same request, other whitespace and key order: a hit, byte for byte the same answer.
+    let second = app.post_raw("/solve", r#"{ "methods" : ["closed_loop", "analytic"] }"#).await;
+    assert_eq!(second.status.as_u16(), 200);
+    assert_eq!(second.headers["x-cache"], "hit");
+    assert_eq!(second.text, first.text);
+    // Another request is a miss.
+    let other = app.post_raw("/solve", r#"{"methods": ["analytic"]}"#).await;
+    assert_eq!(other.headers["x-cache"], "miss");
+    assert_ne!(other.text, first.text);
+
+    let off = spawn_app_with(laserkin::config::Config { cache_entries: 0, ..Default::default() }).await;
+    for _ in 0..2 {
+        assert_eq!(off.post_raw("/solve", "{}").await.headers["x-cache"], "off");
+    }
 }
