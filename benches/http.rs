@@ -1,4 +1,5 @@
-//! Load test of `POST /solve` with the default request (`{}`), and where its time goes.
+//! Load test of `POST /solve` with the default request (`{}`), with and without the response
+//! cache, and where the time of one request goes.
 //!
 //! `cargo bench --bench http` starts the server in-process on 127.0.0.1:0 and drives it with a
 //! small keep-alive HTTP/1.1 load generator (16 connections for 10 s by default), then prints
@@ -37,24 +38,33 @@ fn main() {
 
     split_of_one_request();
 
-    let server_rt = tokio::runtime::Builder::new_multi_thread().enable_all().build().unwrap();
-    let (addr, _stop) = match std::env::var("LASERKIN_BENCH_ADDR") {
+    // In-process: with the response cache (identical requests are its best case) and without
+    // (every request solved); against LASERKIN_BENCH_ADDR: whatever that server does.
+    match std::env::var("LASERKIN_BENCH_ADDR") {
         Ok(a) => {
             let addr: SocketAddr = a.parse().expect("LASERKIN_BENCH_ADDR is HOST:PORT");
             assert!(addr.ip().is_loopback(), "the load generator only targets loopback addresses");
-            (addr, None)
+            phase("external server", addr, connections, secs, cores);
         }
         Err(_) => {
-            let listener = server_rt.block_on(tokio::net::TcpListener::bind("127.0.0.1:0")).unwrap();
-            let addr = listener.local_addr().unwrap();
-            let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-            server_rt.spawn(laserkin::server::run(listener, Config::default(), async {
-                let _ = rx.await;
-            }));
-            (addr, Some(tx))
+            for (label, cache_entries) in [("response cache on (default)", 64), ("response cache off", 0)] {
+                let server_rt = tokio::runtime::Builder::new_multi_thread().enable_all().build().unwrap();
+                let listener = server_rt.block_on(tokio::net::TcpListener::bind("127.0.0.1:0")).unwrap();
+                let addr = listener.local_addr().unwrap();
+                let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+                let config = Config { cache_entries, ..Config::default() };
+                server_rt.spawn(laserkin::server::run(listener, config, async {
+                    let _ = rx.await;
+                }));
+                phase(label, addr, connections, secs, cores);
+                let _ = tx.send(());
+                server_rt.shutdown_timeout(Duration::from_secs(5));
+            }
         }
-    };
+    }
+}
 
+fn phase(label: &str, addr: SocketAddr, connections: usize, secs: u64, cores: usize) {
     // The client gets its own single thread, like an external load generator would.
     let client_rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
     let cpu_before = process_cpu_time();
@@ -66,8 +76,8 @@ fn main() {
         |p: f64| latencies.get(((latencies.len() as f64 * p) as usize).min(latencies.len().saturating_sub(1))).copied();
     let ms = |d: Option<Duration>| d.map_or(f64::NAN, |d| d.as_secs_f64() * 1e3);
     println!(
-        "POST /solve {{}}: {connections} connections, {:.1} s, {cores} cores: {} ok, {} errors, {:.0} requests/s, \
-         p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} kB per response",
+        "POST /solve {{}}, {label}: {connections} connections, {:.1} s, {cores} cores: {} ok, {} errors, \
+         {:.0} requests/s, p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} kB per response",
         result.elapsed.as_secs_f64(),
         latencies.len(),
         result.errors,
@@ -84,7 +94,7 @@ fn main() {
     {
         let per_request = cpu.as_secs_f64() / latencies.len() as f64;
         println!(
-            "CPU of this process (server and load generator): {:.0} µs per request, so at most {:.0} requests/s \
+            "  CPU of this process (server and load generator): {:.0} µs per request, so at most {:.0} requests/s \
              on {cores} otherwise idle cores",
             per_request * 1e6,
             cores as f64 / per_request
