@@ -311,7 +311,7 @@ pub fn solve(
             }
         };
         let elapsed = started.elapsed().saturating_sub(control.callback_time() - before);
-        let result = finish(method, run, report, elapsed, &spec.thresholds, &mut warnings);
+        let result = finish(method, run, report, elapsed, robot, &spec.thresholds, &mut warnings);
         if method == Method::ClosedLoop {
             if methods.contains(&Method::ClosedLoop) {
                 results.push(result.clone());
@@ -411,9 +411,29 @@ fn finish(
     run: Run,
     nullspace: Option<NullspaceReport>,
     elapsed: Duration,
+    robot: &Robot,
     thresholds: &SingularityThresholds,
     warnings: &mut Vec<Warning>,
 ) -> MethodResult {
+    // Joint limits: the differential methods do not enforce them (nor does the seed); say
+    // where a trajectory first leaves them, per joint.
+    let limits = robot.joint_limits();
+    for (j, l) in limits.iter().enumerate() {
+        if let Some(i) = run.joints.iter().position(|q| !l.contains(q[j])) {
+            let q = run.joints.point(i)[j];
+            warnings.push(Warning {
+                code: "joint_limit",
+                method: Some(method),
+                index: Some(i),
+                message: format!(
+                    "joint {} leaves its limits [{:.4}, {:.4}] at point {i} (q = {q:.4} rad)",
+                    j + 1,
+                    l.lower,
+                    l.upper
+                ),
+            });
+        }
+    }
     let mut counts: std::collections::HashMap<&'static str, usize> = Default::default();
     for note in &run.notes {
         let c = counts.entry(note.code).or_default();

@@ -459,3 +459,48 @@ fn comparison_gives_joint_deviation_from_analytic() {
         }
     }
 }
+
+#[test]
+fn leaving_the_joint_limits_is_reported_per_method_and_joint() {
+    let mut spec = SolveSpec::default_task();
+    let mut limits = vec![JointLimit { lower: -PI, upper: PI }; 6];
+    limits[0] = JointLimit { lower: -0.1, upper: 0.1 }; // q1 swings ±0.46 rad over the rectangle
+    spec.robot = Robot::new(spec.robot.links().to_vec(), Pose::identity(), Pose::identity(), Some(limits)).unwrap();
+    let out = run(&spec);
+    for m in Method::ALL {
+        let w = out
+            .warnings
+            .iter()
+            .find(|w| w.code == "joint_limit" && w.method == Some(m))
+            .unwrap_or_else(|| panic!("{m:?}: {:?}", out.warnings));
+        let i = w.index.unwrap();
+        let q1 = out.result(m).unwrap().joints.point(i)[0];
+        assert!(q1.abs() > 0.1 && w.message.contains("joint 1"), "{}", w.message);
+        // The first such point.
+        assert!(out.result(m).unwrap().joints.iter().take(i).all(|q| q[0].abs() <= 0.1));
+    }
+    assert!(!run(&SolveSpec::default_task()).warnings.iter().any(|w| w.code == "joint_limit"));
+}
+
+#[test]
+fn singularity_classification_uses_the_thresholds() {
+    use laserkin::kinematics::singularity::{SingularityKind, SingularityMeasures, SingularityThresholds};
+    let t = SingularityThresholds::default();
+    let m = SingularityMeasures { elbow: 0.01, shoulder: 50.0, wrist: 0.2 };
+    assert_eq!(m.near(&t), vec![SingularityKind::Elbow]);
+    let m = SingularityMeasures { elbow: 0.5, shoulder: 1.0, wrist: 0.01 };
+    assert_eq!(m.near(&t), vec![SingularityKind::Shoulder, SingularityKind::Wrist]);
+    // A path over the base axis warns about the shoulder.
+    let mut spec = SolveSpec::default_task();
+    // An edge passing 1 mm from the z0 axis, the wrist centre 50 mm below the shoulder.
+    spec.path.polygon = Polygon::new(vec![[-30.0, -1.0], [30.0, -1.0], [0.0, 30.0]], 10).unwrap();
+    spec.path.cut_z = -100.0;
+    spec.path.points_per_side = PointsPerSide::Uniform(41);
+    spec.methods = vec![Method::Analytic];
+    let out = run(&spec);
+    assert!(
+        out.warnings.iter().any(|w| w.code == "singularity" && w.message.contains("shoulder")),
+        "{:?}",
+        out.warnings
+    );
+}
