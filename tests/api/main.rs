@@ -4,6 +4,7 @@
 mod cli;
 mod endpoints;
 mod errors;
+mod fuzz;
 mod helpers;
 mod limits;
 mod openapi;
