@@ -323,3 +323,19 @@ fn singularity_measures_match_the_geometry() {
         assert_relative_eq!(m.wrist, z3.cross(&z5).norm(), epsilon = 1e-12);
     }
 }
+
+#[test]
+fn terms_from_the_jacobian_pass_equal_the_separate_ones() {
+    let robot = tool_offset_robot();
+    let q = [0.3, -0.2, 1.1, 0.4, -0.9, 2.0];
+    let mut j = nalgebra::Matrix6xX::zeros(6);
+    let mut terms = robot.jacobian_terms(&[0.0; 6]);
+    let pose = robot.pose_jacobian_and_terms_into(&q, &mut j, &mut terms);
+    let separate = robot.jacobian_terms(&q);
+    assert_eq!(pose, robot.forward(&q));
+    assert_eq!(j, robot.jacobian(&q));
+    for c in 0..6 {
+        assert!((terms.axes[c] - separate.axes[c]).norm() < 1e-15);
+        assert!((terms.levers[c] - separate.levers[c]).norm() < 1e-12);
+    }
+}

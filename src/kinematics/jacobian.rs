@@ -36,6 +36,20 @@ impl Robot {
     /// [`pose_and_jacobian`](Self::pose_and_jacobian) into an existing 6 × dof matrix (the
     /// solvers' loops reuse one, allocation-free).
     pub fn pose_and_jacobian_into(&self, q: &[f64], j: &mut Matrix6xX<f64>) -> Pose {
+        self.chain_pass(q, j, None)
+    }
+
+    /// The same pass, also filling `terms` (axes and lever arms, for the Jacobian's
+    /// derivatives) at the cost of a few stores.
+    pub fn pose_jacobian_and_terms_into(&self, q: &[f64], j: &mut Matrix6xX<f64>, terms: &mut JacobianTerms) -> Pose {
+        let pose = self.chain_pass(q, j, Some(&mut terms.levers));
+        terms.axes.clear();
+        terms.axes.extend((0..self.dof()).map(|c| j.fixed_view::<3, 1>(3, c).into_owned()));
+        terms.tool = pose;
+        pose
+    }
+
+    fn chain_pass(&self, q: &[f64], j: &mut Matrix6xX<f64>, mut levers: Option<&mut Vec<Vector3<f64>>>) -> Pose {
         assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
         assert_eq!(j.ncols(), self.dof(), "Jacobian buffer must have one column per joint");
         let n = self.dof();
@@ -50,10 +64,17 @@ impl Robot {
         }
         let mut lever = t.rotation * self.tool().translation;
         let tool = t.compose(self.tool());
+        if let Some(l) = levers.as_mut() {
+            l.clear();
+            l.resize(n, Vector3::zeros());
+        }
         for i in (0..n).rev() {
             lever += j.fixed_view::<3, 1>(0, i);
             let z: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
             j.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(&lever));
+            if let Some(l) = levers.as_mut() {
+                l[i] = lever;
+            }
         }
         tool
     }

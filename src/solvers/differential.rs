@@ -102,14 +102,10 @@ impl Evaluation {
 
     /// Evaluates at `q` for the task `beam` with `damping`.
     pub fn update(&mut self, robot: &Robot, q: &[f64], beam: &BeamTask, damping: &Damping) {
-        match self.terms.as_mut() {
-            Some(terms) => {
-                robot.jacobian_terms_into(q, terms);
-                terms.jacobian_into(&mut self.jacobian);
-                self.reached = terms.tool;
-            }
-            None => self.reached = robot.pose_and_jacobian_into(q, &mut self.jacobian),
-        }
+        self.reached = match self.terms.as_mut() {
+            Some(terms) => robot.pose_jacobian_and_terms_into(q, &mut self.jacobian, terms),
+            None => robot.pose_and_jacobian_into(q, &mut self.jacobian),
+        };
         beam.task_jacobian_into(&self.jacobian, &mut self.jt);
         self.factor(damping);
     }
