@@ -142,15 +142,19 @@ pub fn opt_objects<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Resu
     Option::<Objects<T>>::deserialize(d).map(|o| o.map(|Objects(v)| v))
 }
 
-fn classify(mut path: String, e: serde_json::Error) -> ApiError {
+fn classify(path: String, e: serde_json::Error) -> ApiError {
     let message = e.to_string();
-    // serde names a missing or unknown field in the message, at the path of its parent object.
+    // serde_path_to_error writes `?` for a position it could not name (a key cut off by a
+    // syntax error): drop those segments, the path then names the enclosing field.
+    let mut path = path.split('.').filter(|seg| *seg != "?").collect::<Vec<_>>().join(".");
+    // serde names a missing or unknown field in the message, at the path of its parent object
+    // (or already at the field itself: compare whole segments, a key may contain dots).
     for prefix in ["unknown field `", "missing field `"] {
         if let Some(rest) = message.strip_prefix(prefix)
             && let Some(name) = rest.split('`').next()
         {
-            let last = path.rsplit('.').next().unwrap_or("");
-            if last != name {
+            let named = path == name || path.ends_with(&format!(".{name}"));
+            if !named {
                 path = if path.is_empty() { name.to_string() } else { format!("{path}.{name}") };
             }
         }

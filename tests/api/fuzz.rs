@@ -902,10 +902,9 @@ fn fuzz_arbitrary_json_and_bytes() {
 /// Known issue 1: a syntax error reports `?` segments in errors[].path: `{` gives `?` (should
 /// be the empty body path), `{"task": {"dt": 1` gives `task.?` (should be `task.dt` or `task`).
 #[tokio::test]
-#[ignore = "known issue 1 (docs/reliability.md): `?` in the path of a syntax error"]
 async fn known_issue_syntax_error_paths_have_no_question_mark() {
     let app = spawn_app().await;
-    for (body, want) in [("{", ""), (r#"{"ta"#, ""), (r#"{"task": {"dt": 1"#, "task.dt")] {
+    for (body, want) in [("{", ""), (r#"{"ta"#, ""), (r#"{"task": {"dt": 1"#, "task")] {
         let r = app.post_raw("/solve", body).await;
         assert_eq!(r.status, 400, "{body}: {}", r.head());
         assert_eq!(r.body["errors"][0]["path"], want, "{body}: {}", r.head());
@@ -915,7 +914,6 @@ async fn known_issue_syntax_error_paths_have_no_question_mark() {
 /// Known issue 2: an unknown field whose name contains a `.` is named twice:
 /// `{"task": {"a.b": 1}}` gives `task.a.b.a.b` (should be `task.a.b`).
 #[tokio::test]
-#[ignore = "known issue 2 (docs/reliability.md): a dotted unknown key appears twice in the path"]
 async fn known_issue_dotted_unknown_key_is_named_once() {
     let app = spawn_app().await;
     for (body, want) in [(r#"{"a.b": 1}"#, "a.b"), (r#"{"task": {"a.b": 1}}"#, "task.a.b")] {
