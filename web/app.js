@@ -57,9 +57,14 @@
     },
     methods: METHODS.slice(),
     configuration: { shoulder: "front", elbow: "up", wrist: "negative" },
-    closed_loop: { gain: 50, refine: true, tolerance: 1e-10, max_iterations: 20 },
+    closed_loop: { gain: 50, refine: true, tolerance: 1e-12, max_iterations: 20 },
     nullspace: { objective: "manipulability", k0: 1e-5, gradient: "analytic" },
+    singularity_thresholds: { elbow: 0.05, shoulder: 5, wrist: 0.05 },
   };
+  /* The server's k0 default per objective (SolveRequest.nullspace.k0: "1e-5 for manipulability,
+   * 100 for joint_limits"). GET /defaults only shows the default objective's, so the others are
+   * written down here; the one /defaults returns wins for its objective. */
+  const OBJECTIVE_K0 = { manipulability: 1e-5, joint_limits: 100 };
 
   const state = {
     defaults: null,        // the SolveRequest from GET /defaults (or the fallback)
@@ -78,6 +83,11 @@
     wsSession: null,       // {phase} of the stream that owns the page; older sockets are ignored
     abort: null,
     camera: null,
+    k0Defaults: Object.assign({}, OBJECTIVE_K0), // k0 per objective (the /defaults one wins)
+    k0Edited: false,       // the user typed into k0: switching the objective keeps their value
+    stale: "",             // why the shown result is not the form's (a later request failed)
+    streamBaseline: null,  // the closed-loop manipulability streamed with the steps
+    follow: true,          // the arm and the timeline follow the streamed steps
   };
 
   /* ======================================================================================
@@ -226,8 +236,51 @@
     const status = p.status || httpStatus || "";
     const title = p.title || "Request failed";
     const detail = p.detail ? ": " + p.detail : "";
+    const errors = Array.isArray(p.errors) ? p.errors : [];
     setStatus(`${prefix ? prefix + " " : ""}error ${status} ${title}${detail}`.replace(/\s+/g, " ").trim(),
-      "error", Array.isArray(p.errors) ? p.errors : []);
+      "error", errors);
+    markInvalid(errors);
+  }
+
+  /* The form control an error path (`task.cut_z`, `task.polygon[2][0]`, `robot.dh[1].a`, …)
+   * points at, or null. */
+  const PATH_FIELDS = {
+    "task.cut_z": "cut-z", "task.approach_height": "approach-height", "task.points_per_side": "points-per-side",
+    "task.points_approach": "points-approach", "task.dt": "dt", "task.time_scaling": "time-scaling",
+    "configuration.shoulder": "cfg-shoulder", "configuration.elbow": "cfg-elbow", "configuration.wrist": "cfg-wrist",
+    "closed_loop.gain": "cl-gain", "closed_loop.refine": "cl-refine", "closed_loop.tolerance": "cl-tolerance",
+    "closed_loop.max_iterations": "cl-max-iterations",
+    "nullspace.k0": "ns-k0", "nullspace.objective": "ns-objective", "nullspace.gradient": "ns-gradient",
+    "pace_ms": "pace-ms", "methods": "method-analytic",
+  };
+  function fieldsForPath(path) {
+    const p = String(path || "");
+    if (PATH_FIELDS[p]) return [$(PATH_FIELDS[p])];
+    const v = /^task\.polygon\[(\d+)\](?:\[([01])\])?/.exec(p);
+    if (v) {
+      const axes = v[2] === undefined ? ["x", "y"] : [v[2] === "0" ? "x" : "y"];
+      return axes.map((a) => $(`vertex-${v[1]}-${a}`));
+    }
+    if (p === "task.polygon" || p.startsWith("task.polygon")) return [$("polygon-canvas")];
+    if (p === "robot" || p.startsWith("robot.") || p.startsWith("robot[")) {
+      $("robot-json").closest("details").open = true;
+      return [$("robot-json")];
+    }
+    if (p.startsWith("methods")) return [$("method-analytic")];
+    return [];
+  }
+
+  /* Mark the controls the server's (or our own) errors name; cleared before every request. */
+  function markInvalid(errors) {
+    clearInvalid();
+    (errors || []).forEach((e) => fieldsForPath(e && e.path).forEach((f) => {
+      if (!f) return;
+      f.classList.add("invalid");
+      f.setAttribute("aria-invalid", "true");
+    }));
+  }
+  function clearInvalid() {
+    document.querySelectorAll(".invalid").forEach((f) => { f.classList.remove("invalid"); f.removeAttribute("aria-invalid"); });
   }
 
   /* ======================================================================================
@@ -318,9 +371,12 @@
     setValue("cl-max-iterations", cl.max_iterations);
 
     const ns = req.nullspace || {};
+    if (ns.objective && isNum(ns.k0)) state.k0Defaults[ns.objective] = ns.k0;
     setValue("ns-k0", ns.k0);
     setValue("ns-objective", ns.objective);
     setValue("ns-gradient", ns.gradient);
+    state.k0Edited = false;
+    updateK0Hint();
 
     if (req.robot) $("robot-json").value = formatRobot(req.robot);
     $("robot-json-error").textContent = "";
@@ -386,8 +442,10 @@
     });
     if (errors.length) {
       setStatus("Invalid input — nothing sent", "error", errors);
+      markInvalid(errors);
       return null;
     }
+    clearInvalid();
     return req;
   }
 
@@ -404,13 +462,41 @@
     state.polygon = clone(d.task.polygon);
     setValue("cut-z", d.task.cut_z);
     setValue("approach-height", d.task.approach_height);
+    // The presets show the default objective at work (with the nozzle it acts: about +40 %
+    // mean manipulability over closed_loop), so they reset the null-space settings too.
+    const ns = d.nullspace || {};
+    setValue("ns-objective", ns.objective);
+    setValue("ns-k0", ns.k0);
+    setValue("ns-gradient", ns.gradient);
+    state.k0Edited = false;
+    updateK0Hint();
     renderVertexTable();
     fitPolygonView();
     drawPolygonCanvas();
     requestRender();
     setStatus(kind === "nozzle"
-      ? "Preset: default rectangle with a 30 mm nozzle offset along x6 (robot.tool) — press Solve or Stream"
-      : "Preset: default rectangle, default tool — press Solve or Stream", "info");
+      ? "Preset: default rectangle with a 30 mm nozzle offset along x6 (robot.tool), default null-space settings — press Solve or Stream"
+      : "Preset: default rectangle, default tool, default null-space settings — press Solve or Stream", "info");
+  }
+
+  /* k0 follows the objective (each has its own scale: 1e-5 for manipulability, 100 for
+   * joint_limits) until the user types a k0 of their own. */
+  function onObjectiveChange() {
+    const objective = $("ns-objective").value;
+    const d = state.k0Defaults[objective];
+    if (isNum(d) && (!state.k0Edited || $("ns-k0").value.trim() === "")) {
+      setValue("ns-k0", d);
+      state.k0Edited = false;
+    }
+    updateK0Hint();
+  }
+
+  function updateK0Hint() {
+    const objective = $("ns-objective").value;
+    const d = state.k0Defaults[objective];
+    $("ns-k0-hint").textContent = isNum(d)
+      ? `Default k0 for ${objective}: ${fmt(d)}` + (state.k0Edited ? " (yours is kept when the objective changes)." : ".")
+      : "";
   }
 
   /* ---------- polygon editor: the vertex table ---------- */
@@ -657,6 +743,7 @@
       const body = await readBody(res);
       if (!res.ok) {
         showProblem(body, res.status, "POST /solve:");
+        markStale("POST /solve failed");
         return;
       }
       setResponse(body, req);
@@ -666,7 +753,7 @@
       setStatus(`${body.points} points, ${nMeth} method${nMeth === 1 ? "" : "s"}, ${nWarn} warning${nWarn === 1 ? "" : "s"}, ${ms} ms round trip — solved`, "ok");
     } catch (e) {
       if (e.name === "AbortError") setStatus("Solve cancelled", "info");
-      else setStatus(`POST /solve failed: ${e.message}`, "error");
+      else { setStatus(`POST /solve failed: ${e.message}`, "error"); markStale("POST /solve failed"); }
     } finally {
       state.abort = null;
       setBusy(null);
@@ -686,7 +773,9 @@
     const paceRaw = $("pace-ms").value.trim();
     const pace = Number(paceRaw);
     if (paceRaw === "" || !Number.isFinite(pace)) {
-      setStatus("Invalid input — nothing sent", "error", [{ path: "pace_ms", message: "must be a number" }]);
+      const errors = [{ path: "pace_ms", message: "must be a number" }];
+      setStatus("Invalid input — nothing sent", "error", errors);
+      markInvalid(errors);
       return;
     }
     req.pace_ms = pace;
@@ -739,6 +828,7 @@
       const why = ev.reason ? `, reason "${ev.reason}"` : "";
       const where = session.phase === "connecting" ? " before it opened" : " before the stream was done";
       setStatus(`Stream: connection closed unexpectedly${where} (code ${ev.code}${why})`, "error");
+      endLive("interrupted", "the stream was interrupted");
     };
   }
 
@@ -765,6 +855,10 @@
         session.phase = "result";
         const body = Object.assign({}, msg);
         delete body.type;
+        // The closed-loop baseline arrives with the steps even when closed_loop itself was not
+        // requested (and so is not in the result): keep it for the manipulability plot.
+        const b = state.live && state.live.manipulability_baseline;
+        state.streamBaseline = b && b.some(isNum) ? b.slice() : null;
         state.live = null;
         setResponse(body, req, true);
         setStatus(`Result received (${body.points} points), waiting for done…`, "busy");
@@ -779,6 +873,7 @@
       case "error": {
         session.phase = "error";
         showProblem(msg, msg.status, "Stream:");
+        endLive("failed", "the stream failed");
         break;
       }
       default:
@@ -797,13 +892,34 @@
       ws.onmessage = null;
       ws.onclose = null;
       ws.close(1000, "cancelled by the user");
-      if (state.response && state.response.live) state.response.live = "cancelled";
+      if (state.response && state.response.live === true) state.response.live = "cancelled";
       renderTable();
       renderWarnings();
       setBusy(null);
       setStatus(`Stream cancelled after ${state.lastStepCount} steps`, "info");
     }
     if (state.abort) state.abort.abort();
+  }
+
+  /* A stream that ends without its result: the skeleton stays (its steps are real) but says
+   * so; a stream that failed before it started leaves the previous result, marked stale. */
+  function endLive(kind, why) {
+    if (state.response && state.response.live === true) {
+      state.response.live = kind;
+      renderTable();
+      renderNullspace();
+      renderWarnings();
+      requestRender();
+    } else {
+      markStale(why);
+    }
+  }
+
+  /* The result on screen is not the answer to the form any more (the last request failed). */
+  function markStale(why) {
+    if (!state.response || state.response.live) return;
+    state.stale = why;
+    requestRender();
   }
 
   /* ---------- live data: a response skeleton filled step by step ---------- */
@@ -825,11 +941,15 @@
           orientation_error: live.orientation_error,
           manipulability: live.manipulability,
           singularity: null,
+          projected_gradient_norm: live.projected_gradient_norm,
         },
       };
     }
     state.response = { points: n, trajectory: msg.trajectory || { time: [], positions: [] }, warnings: [], results, live: true };
-    state.solved = { robot: req.robot, task: req.task };
+    state.stale = "";
+    state.streamBaseline = null;
+    state.follow = true;
+    state.solved = { robot: req.robot, task: req.task, singularity_thresholds: req.singularity_thresholds };
     state.index = 0;
     updateMethodSelect();
     if (results.nullspace) selectMethod("nullspace");
@@ -855,14 +975,18 @@
     L.manipulability[i] = msg.manipulability;
     L.manipulability_baseline[i] = msg.manipulability_baseline;
     L.projected_gradient_norm[i] = msg.projected_gradient_norm;
-    state.index = i;                         // follow the stream
-    $("timeline").value = String(i);
+    if (state.follow) {                      // follow the stream, unless the user took the timeline
+      state.index = i;
+      $("timeline").value = String(i);
+    }
     requestRender();
   }
 
   function setResponse(body, req, fromStream) {
     state.response = body;
-    state.solved = { robot: req.robot, task: req.task };
+    state.stale = "";
+    if (!fromStream) state.streamBaseline = null;
+    state.solved = { robot: req.robot, task: req.task, singularity_thresholds: req.singularity_thresholds };
     if (!fromStream) state.live = null;
     state.index = Math.min(state.index, Math.max(0, (body.points || 1) - 1));
     if (!fromStream) state.index = 0;
@@ -1043,7 +1167,9 @@
     // The arm.
     const hud = [];
     let q = currentJoints();
-    let caption = state.method ? `${state.method}, point ${state.index + 1} of ${state.response ? state.response.points : 0}` : "";
+    const npts = state.response ? state.response.points : 0;
+    let caption = state.method ? `${state.method}, point ${state.index} of 0–${Math.max(0, npts - 1)}` : "";
+    if (state.stale && caption) caption += ` — previous result (${state.stale})`;
     if (!q && !state.response) { q = robot ? robot.dh.map(() => 0) : null; caption = "home pose, q = 0 (no result yet)"; }
     if (robot && q) {
       drawArm(ctx, proj, robot, q, cutZ, reach);
@@ -1056,7 +1182,7 @@
     ctx.textAlign = "left"; ctx.textBaseline = "top";
     hud.forEach((t, i) => {
       ctx.font = i === 0 ? "600 12px system-ui, sans-serif" : "11px system-ui, sans-serif";
-      ctx.fillStyle = i === 0 ? "#17202c" : "#566273";
+      ctx.fillStyle = i === 0 ? (state.stale ? "#b00020" : "#17202c") : "#566273";
       ctx.fillText(t, 8, 8 + i * 15);
     });
   }
@@ -1213,7 +1339,8 @@
   function planYAxis(cfg, ph) {
     const tf = cfg.log ? (v) => Math.log10(Math.max(v, LOG_FLOOR)) : (v) => v;
     let lo = Infinity, hi = -Infinity, clamped = false;
-    cfg.series.forEach((s) => (s.values || []).forEach((v) => {
+    const extra = (cfg.hlines || []).map((l) => l.value).filter(isNum);
+    cfg.series.concat([{ values: extra }]).forEach((s) => (s.values || []).forEach((v) => {
       if (!isNum(v)) return;
       if (cfg.log && v < LOG_FLOOR) clamped = true;
       const t = tf(v);
@@ -1267,11 +1394,11 @@
     const labelW = Math.max(0, ...axis.ticks.map((t) => ctx.measureText(t.label).width));
     const left = cfg.left || Math.max(44, Math.ceil(labelW) + 26);
     const m = { l: R.x + left, t: R.y + top };
-    const pw = R.w - left - 12;
-    if (pw < 30) return;
-
     const n = Math.max(cfg.n || 0, ...cfg.series.map((s) => (s.values || []).length));
     const xMax = Math.max(n - 1, 1);
+    // Room on the right for half of the widest x label (5-digit point indices).
+    const pw = R.w - left - Math.max(12, Math.ceil(ctx.measureText(String(Math.round(xMax))).width / 2) + 4);
+    if (pw < 30) return;
     const X = (i) => m.l + (i / xMax) * pw;
     const Y = (t) => m.t + ph - ((t - axis.lo) / (axis.hi - axis.lo)) * ph;
 
@@ -1326,6 +1453,18 @@
       lone.forEach(([x, y]) => dotAt(ctx, x, y, s.color));
     });
     ctx.setLineDash([]);
+    (cfg.hlines || []).forEach((l) => {
+      if (!isNum(l.value)) return;
+      const y = Y(axis.tf(l.value));
+      ctx.strokeStyle = l.color || "#b00020"; ctx.lineWidth = 1; ctx.setLineDash([2, 3]);
+      ctx.beginPath(); ctx.moveTo(m.l, y); ctx.lineTo(m.l + pw, y); ctx.stroke();
+      ctx.setLineDash([]);
+      if (l.label) {
+        const above = y - 13 >= m.t;
+        ctx.fillStyle = l.color || "#b00020"; ctx.textAlign = "right"; ctx.textBaseline = above ? "bottom" : "top";
+        ctx.fillText(l.label, m.l + pw - 3, above ? y - 1 : y + 2);
+      }
+    });
     if (isNum(cfg.cursor) && n > 0) {
       ctx.strokeStyle = "rgba(23, 32, 44, 0.45)"; ctx.lineWidth = 1;
       ctx.beginPath(); ctx.moveTo(X(cfg.cursor), m.t); ctx.lineTo(X(cfg.cursor), m.t + ph); ctx.stroke();
@@ -1400,6 +1539,20 @@
     return r && r.per_step ? r.per_step[field] : null;
   }
 
+  /* What an empty plot says. */
+  function emptyText(resp, normal) {
+    if (!resp) return "no result yet";
+    if (resp.live === true) return "waiting for the stream…";
+    if (resp.live) return liveText(resp.live, normal);
+    return normal;
+  }
+
+  /* Same values to relative 1e-9 (the inactive objective leaves the baseline untouched). */
+  function sameSeries(a, b) {
+    if (!Array.isArray(a) || !Array.isArray(b) || a.length !== b.length || !a.some(isNum)) return false;
+    return a.every((v, i) => (isNum(v) && isNum(b[i]) ? Math.abs(v - b[i]) <= 1e-9 * Math.max(Math.abs(v), Math.abs(b[i])) : !isNum(v) && !isNum(b[i])));
+  }
+
   function drawPlots() {
     const resp = state.response;
     const n = resp ? resp.points : 0;
@@ -1413,16 +1566,21 @@
     const nsM = perStep("nullspace", "manipulability");
     if (nsM) mSeries.push({ label: "nullspace (optimised)", color: METHOD_COLORS.nullspace, values: nsM });
     if (state.live && state.live.manipulability_baseline.some(isNum)) {
-      mSeries.push({ label: "baseline (no null-space term, from stream)", color: METHOD_COLORS.closed_loop, values: state.live.manipulability_baseline, dash: [5, 3] });
+      mSeries.push({ label: "closed_loop baseline (streamed)", color: METHOD_COLORS.closed_loop, values: state.live.manipulability_baseline, dash: [5, 3] });
     } else if (perStep("closed_loop", "manipulability")) {
       mSeries.push({ label: "closed_loop (no null-space term)", color: METHOD_COLORS.closed_loop, values: perStep("closed_loop", "manipulability"), dash: [5, 3] });
+    } else if (nsM && state.streamBaseline) {
+      mSeries.push({ label: "closed_loop baseline (streamed)", color: METHOD_COLORS.closed_loop, values: state.streamBaseline, dash: [5, 3] });
+    }
+    if (mSeries.length === 2 && resp && resp.live !== true && sameSeries(mSeries[0].values, mSeries[1].values)) {
+      mSeries[0].label += ", identical to the baseline";
     }
     if (!mSeries.length) {  // neither method requested: show what there is
       methods.forEach((m, i) => { const v = perStep(m, "manipulability"); if (v) mSeries.push({ label: m, color: methodColor(m, i), values: v }); });
     }
     drawLinePlot($("plot-manipulability"), {
       series: mSeries, n, yLabel: "manipulability", cursor,
-      empty: resp ? "no manipulability data (select nullspace and closed_loop)" : "no result yet",
+      empty: emptyText(resp, "no manipulability data (select nullspace and closed_loop)"),
     });
 
     const errSeries = (field) => methods
@@ -1430,25 +1588,60 @@
       .filter((s) => Array.isArray(s.values));
     drawLinePlot($("plot-position-error"), {
       series: errSeries("position_error"), n, log: true, yLabel: "position error (mm)", cursor,
-      empty: resp ? "no position errors" : "no result yet",
+      empty: emptyText(resp, "no position errors"),
     });
     drawLinePlot($("plot-orientation-error"), {
       series: errSeries("orientation_error"), n, log: true, yLabel: "orientation error (rad)", cursor,
-      empty: resp ? "no orientation errors" : "no result yet",
+      empty: emptyText(resp, "no orientation errors"),
     });
 
     const sing = perStep(state.method, "singularity");
     const bands = [];
+    const thresholds = (state.solved && state.solved.singularity_thresholds) || {};
     if (sing && typeof sing === "object") {
       [["elbow", "#d62728"], ["shoulder", "#1f77b4"], ["wrist", "#2ca02c"]].forEach(([k, col]) => {
-        if (Array.isArray(sing[k])) bands.push({ series: [{ label: `${k} (${state.method})`, color: col, values: sing[k] }] });
+        if (!Array.isArray(sing[k])) return;
+        const th = thresholds[k];
+        bands.push({
+          series: [{ label: `${k} (${state.method})`, color: col, values: sing[k] }],
+          hlines: isNum(th) ? [{ value: th, label: `warning below ${fmt(th)}` }] : [],
+        });
       });
     }
     drawStackedPlot($("plot-singularity"), bands, {
       n, cursor,
-      empty: !resp ? "no result yet"
-        : state.live ? "singularity measures arrive with the result"
-          : `no singularity measures for ${state.method || "this method"} (null: robot outside the arm family)`,
+      empty: resp && resp.live === true ? "singularity measures arrive with the result"
+        : emptyText(resp, `no singularity measures for ${state.method || "this method"} (null: robot outside the arm family)`),
+    });
+
+    // Joint angles of the selected method; for nullspace, the closed-loop q6 too: the null
+    // space of the default task is q6 alone, so that is where an objective shows.
+    const jr = resp && resp.results && resp.results[state.method];
+    const joints = jr && Array.isArray(jr.joints) ? jr.joints : [];
+    const nj = joints.reduce((k, q) => (Array.isArray(q) ? Math.max(k, q.length) : k), 0);
+    const jSeries = [];
+    const JOINT_COLORS = ["#1f77b4", "#e8710a", "#2ca02c", "#d62728", "#8c564b", "#8e44ad", "#17becf", "#7f7f7f"];
+    for (let j = 0; j < nj; j++) {
+      jSeries.push({ label: `q${j + 1}`, color: JOINT_COLORS[j % JOINT_COLORS.length], values: joints.map((q) => (Array.isArray(q) ? q[j] : null)) });
+    }
+    const cl = resp && resp.results && resp.results.closed_loop;
+    if (state.method === "nullspace" && nj && cl && Array.isArray(cl.joints)) {
+      jSeries.push({ label: `q${nj} closed_loop`, color: "#7f7f7f", dash: [5, 3], values: cl.joints.map((q) => (Array.isArray(q) ? q[nj - 1] : null)) });
+    }
+    drawLinePlot($("plot-joints"), {
+      series: jSeries, n, yLabel: `joints of ${state.method || "—"} (rad)`, cursor,
+      empty: emptyText(resp, "no joint values"),
+    });
+
+    // The null-space term's size: |(I − J⁺J)∇w| per point, live from the steps.
+    const pgn = (state.live && state.live.projected_gradient_norm) || perStep("nullspace", "projected_gradient_norm");
+    const nsInfo = resp && resp.results && resp.results.nullspace && resp.results.nullspace.nullspace;
+    drawLinePlot($("plot-gradient"), {
+      series: Array.isArray(pgn) ? [{ label: "nullspace |(I − J⁺J)∇w|", color: METHOD_COLORS.nullspace, values: pgn }] : [],
+      hlines: nsInfo && isNum(nsInfo.gradient_norm_max) && nsInfo.gradient_norm_max > 0
+        ? [{ value: nsInfo.gradient_norm_max, label: "largest |∇w|", color: "#566273" }] : [],
+      n, log: true, yLabel: "projected gradient norm", cursor,
+      empty: emptyText(resp, "no null-space result (nullspace was not among the methods)"),
     });
   }
 
@@ -1463,32 +1656,46 @@
     ["orientation_error_rms", (r) => r.metrics && r.metrics.orientation_error && r.metrics.orientation_error.rms],
     ["manipulability_mean", (r) => r.metrics && r.metrics.manipulability && r.metrics.manipulability.mean],
     ["max_joint_step", (r) => r.metrics && r.metrics.max_joint_step],
+    ["deviation_max", (r, m, resp) => resp.comparison && resp.comparison[m] && resp.comparison[m].max],
     ["elapsed_us", (r) => r.elapsed_us],
   ];
+
+  /* What a stream that has no result yet (or will have none) shows in place of it. */
+  function liveText(live, running) {
+    switch (live) {
+      case "cancelled": return "Stream cancelled before the result.";
+      case "failed": return "The stream failed before the result (the error is in the status bar).";
+      case "interrupted": return "The stream was interrupted before the result (see the status bar).";
+      default: return running;
+    }
+  }
 
   function renderTable() {
     const tbody = $("method-table").tBodies[0];
     tbody.replaceChildren();
     const resp = state.response;
     if (!resp || resp.live) {
-      const text = !resp ? "No result yet." : resp.live === "cancelled" ? "Stream cancelled before the result."
-        : "Streaming… the table fills in with the result.";
-      tbody.append(el("tr", { class: "empty" }, [el("td", { colspan: "8", text })]));
+      const text = !resp ? "No result yet." : liveText(resp.live, "Streaming… the table fills in with the result.");
+      tbody.append(el("tr", { class: "empty" }, [el("td", { colspan: "9", text })]));
       return;
     }
     const methods = methodOrder(resp.results);
     methods.forEach((m, i) => {
       const r = resp.results[m] || {};
       const tr = el("tr", { "data-method": m, class: m === state.method ? "selected" : "" });
-      tr.append(el("th", { scope: "row" }, [el("span", { class: "swatch", style: `background:${methodColor(m, i)}`, "aria-hidden": "true" }), m]));
+      const head = [el("span", { class: "swatch", style: `background:${methodColor(m, i)}`, "aria-hidden": "true" }), m];
+      if (r.outcome && r.outcome !== "completed") {
+        head.push(el("span", { class: "outcome", text: ` ${r.outcome}` + (isNum(r.diverged_at) ? ` at point ${r.diverged_at}` : "") }));
+      }
+      tr.append(el("th", { scope: "row", "data-outcome": r.outcome || "" }, head));
       TABLE_FIELDS.forEach(([field, get]) => {
-        const v = get(r);
+        const v = get(r, m, resp);
         const text = field === "elapsed_us" && isNum(v) ? (Math.abs(v) >= 1e6 ? fmt(v) : String(Math.round(v * 10) / 10)) : fmt(v);
         tr.append(el("td", { "data-field": field, "data-value": isNum(v) ? String(v) : "", text }));
       });
       tbody.append(tr);
     });
-    if (!methods.length) tbody.append(el("tr", { class: "empty" }, [el("td", { colspan: "8", text: "The response holds no method results." })]));
+    if (!methods.length) tbody.append(el("tr", { class: "empty" }, [el("td", { colspan: "9", text: "The response holds no method results." })]));
   }
 
   function renderNullspace() {
@@ -1500,8 +1707,11 @@
     if (!ns) {
       const live = state.live;
       if (live && live.projected_gradient_norm.some(isNum)) {
-        const last = live.projected_gradient_norm.filter(isNum);
-        box.append(el("p", { text: `Streaming: projected-gradient norm at the last step ${fmt(last[last.length - 1])}.` }));
+        const g = live.projected_gradient_norm;
+        let k = g.length - 1;
+        while (k > 0 && !isNum(g[k])) k--;
+        const lead = resp && resp.live === true ? "Streaming" : "No result; streamed";
+        box.append(el("p", { text: `${lead}: projected-gradient norm at point ${k} ${fmt(g[k])}.` }));
       } else {
         box.append(el("p", { text: resp && !resp.live ? "No null-space result (nullspace was not among the methods)." : "No null-space result yet." }));
       }
@@ -1512,17 +1722,20 @@
     const row = (k, v) => { dl.append(el("dt", { text: k })); dl.append(el("dd", null, [v])); };
     row("objective", String(ns.objective));
     row("active", el("span", { class: "badge " + (ns.active ? "yes" : "no"), text: ns.active ? "yes" : "no (inactive)" }));
+    row("k0 (used)", fmt(ns.k0));
     row("projected gradient norm", `min ${fmt(pg.min)} · max ${fmt(pg.max)} · mean ${fmt(pg.mean)} · rms ${fmt(pg.rms)}`);
-    row("manipulability_gain", fmt(ns.manipulability_gain));
-    // Our own reading of the gain, from the two metrics, since the raw number's form (ratio or
-    // relative change) is the server's to define.
-    const cl = resp.results.closed_loop;
+    row("largest |∇w| (its scale)", fmt(ns.gradient_norm_max));
+    // manipulability_gain: mean manipulability over the closed-loop baseline's, minus 1.
+    const g = ns.manipulability_gain;
     const a = r.metrics && r.metrics.manipulability && r.metrics.manipulability.mean;
+    const cl = resp.results.closed_loop;
     const b = cl && cl.metrics && cl.metrics.manipulability && cl.metrics.manipulability.mean;
-    if (isNum(a) && isNum(b) && b !== 0) {
-      const pct = (a / b - 1) * 100;
-      row("mean manipulability vs closed_loop", `${pct >= 0 ? "+" : ""}${Math.abs(pct) < 0.01 && pct !== 0 ? pct.toExponential(2) : pct.toFixed(2)} % (${fmt(a)} vs ${fmt(b)})`);
-    }
+    const pct = isNum(g) ? g * 100 : null;
+    const pctText = pct === null ? "— (no closed-loop baseline)"
+      : `${pct >= 0 ? "+" : ""}${pct !== 0 && Math.abs(pct) < 0.01 ? pct.toExponential(2) : pct.toFixed(2)} %`;
+    row("mean manipulability vs closed_loop",
+      el("span", { id: "manipulability-gain", "data-value": isNum(g) ? String(g) : "",
+        text: pctText + (isNum(a) && isNum(b) ? ` (${fmt(a)} vs ${fmt(b)})` : isNum(a) ? ` (mean ${fmt(a)})` : "") }));
     box.append(dl);
   }
 
@@ -1537,7 +1750,7 @@
     box.replaceChildren();
     const resp = state.response;
     if (!resp || resp.live) {
-      box.append(el("p", { text: !resp ? "No warnings." : resp.live === "cancelled" ? "Stream cancelled before the result." : "Warnings arrive with the result." }));
+      box.append(el("p", { text: !resp ? "No warnings." : liveText(resp.live, "Warnings arrive with the result.") }));
       return;
     }
     const list = Array.isArray(resp.warnings) ? resp.warnings : [];
@@ -1565,11 +1778,17 @@
     const MAX = 200;
     list.slice(0, MAX).forEach((w) => {
       const where = [w.method ? `method ${w.method}` : "", isNum(w.index) ? `point ${w.index}` : ""].filter(Boolean).join(", ");
-      ul.append(el("li", null, [
+      const li = el("li", { "data-code": String(w.code || "") }, [
         el("span", { class: "code", text: String(w.code || "warning") }),
         where ? ` (${where})` : "",
         ": " + String(w.message || ""),
-      ]));
+      ]);
+      if (isNum(w.index)) {
+        li.append(" ", el("button", { type: "button", class: "goto", text: "show",
+          "aria-label": `Show point ${w.index}` + (w.method ? ` of ${w.method}` : ""),
+          onclick: () => goToPoint(w.method, w.index) }));
+      }
+      ul.append(li);
     });
     if (list.length > MAX) ul.append(el("li", { text: `… and ${list.length - MAX} more.` }));
     box.append(ul);
@@ -1612,7 +1831,9 @@
     const readout = $("joint-readout");
     if (!resp || !resp.points) { out.textContent = "–"; readout.textContent = ""; return; }
     const t = resp.trajectory && Array.isArray(resp.trajectory.time) ? resp.trajectory.time[state.index] : null;
-    out.textContent = `${state.index + 1} / ${resp.points}` + (isNum(t) ? `, t = ${t.toFixed(3)} s` : "");
+    // 0-based, like the plots' x axis and the server's warnings ("point 184").
+    const seg = segmentAt(resp.trajectory, state.index);
+    out.textContent = `point ${state.index} / ${resp.points - 1}` + (isNum(t) ? ` · t ${t.toFixed(3)} s` : "") + (seg ? ` · ${seg}` : "");
     const q = currentJoints();
     const pe = perStep(state.method, "position_error");
     const oe = perStep(state.method, "orientation_error");
@@ -1625,12 +1846,34 @@
     readout.textContent = parts.join(" · ");
   }
 
+  /* The path segment a point lies on, from trajectory.segments [{kind, side?, start, len}]. */
+  function segmentAt(traj, i) {
+    const segs = traj && Array.isArray(traj.segments) ? traj.segments : [];
+    const s = segs.find((g) => isNum(g.start) && isNum(g.len) && i >= g.start && i < g.start + g.len);
+    if (!s) return "";
+    return s.kind === "side" && isNum(s.side) ? `side ${s.side + 1}` : String(s.kind || "");
+  }
+
+  /* Show point `i` of `method` (a warning's "go to"). */
+  function goToPoint(method, i) {
+    stopPlayback();
+    if (method && state.response && state.response.results && state.response.results[method]) selectMethod(method);
+    state.index = Math.max(0, Math.min(i, (state.response ? state.response.points : 1) - 1));
+    $("timeline").value = String(state.index);
+    const time = state.response && state.response.trajectory && state.response.trajectory.time;
+    state.playClock = Array.isArray(time) && isNum(time[state.index]) ? time[state.index] : state.index / 60;
+    requestRender();
+    $("arm-view").focus({ preventScroll: true });
+    $("viewer").scrollIntoView({ block: "nearest" });
+  }
+
   /* Playback follows trajectory.time (scaled by the speed selector); without times, 60 points/s. */
   let lastFrame = 0;
   function togglePlay() {
     if (state.playing) { stopPlayback(); return; }
     const resp = state.response;
     if (!resp || !resp.points) return;
+    if (state.live) state.follow = false;
     if (state.index >= resp.points - 1) state.index = 0;
     const time = resp.trajectory && resp.trajectory.time;
     state.playClock = Array.isArray(time) && isNum(time[state.index]) ? time[state.index] : state.index / 60;
@@ -1703,9 +1946,12 @@
     $("polygon-canvas").addEventListener("click", onPolygonClick);
     $("robot-json").addEventListener("change", () => { readRobot(); drawPolygonCanvas(); requestRender(); });
     $("cut-z").addEventListener("input", requestRender);
+    $("ns-objective").addEventListener("change", onObjectiveChange);
+    $("ns-k0").addEventListener("input", () => { state.k0Edited = true; updateK0Hint(); });
 
     $("method-select").addEventListener("change", (ev) => selectMethod(ev.target.value));
     $("timeline").addEventListener("input", (ev) => {
+      if (state.live) state.follow = false;   // scrubbing during a stream stops following it
       state.index = Number(ev.target.value) || 0;
       const time = state.response && state.response.trajectory && state.response.trajectory.time;
       state.playClock = Array.isArray(time) && isNum(time[state.index]) ? time[state.index] : state.index / 60;
@@ -1718,7 +1964,7 @@
 
     // Redraw canvases when their boxes change size (layout switches, rotation, zoom).
     const ro = new ResizeObserver(() => { drawPolygonCanvas(); requestRender(); });
-    ["polygon-canvas", "arm-view", "plot-manipulability", "plot-position-error", "plot-orientation-error", "plot-singularity"]
+    ["polygon-canvas", "arm-view", "plot-manipulability", "plot-position-error", "plot-orientation-error", "plot-singularity", "plot-joints", "plot-gradient"]
       .forEach((id) => ro.observe($(id)));
 
     // Errors in this script must not vanish into the console either.
