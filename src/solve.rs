@@ -204,6 +204,9 @@ pub struct MethodResult {
     pub nullspace: Option<NullspaceReport>,
     /// Null space only: mean manipulability relative to the closed-loop result, minus 1.
     pub manipulability_gain: Option<f64>,
+    /// Null space only: the closed-loop result's manipulability per point (the baseline the
+    /// gain is measured against, also when closed loop itself was not requested).
+    pub manipulability_baseline: Option<Vec<f64>>,
 }
 
 /// Joint-space deviation of a method from the analytic solution.
@@ -324,6 +327,7 @@ pub fn solve(
     if let (Some(ns), Some(base)) = (results.iter_mut().find(|r| r.method == Method::Nullspace), &baseline) {
         let (m_ns, m_cl) = (ns.metrics.manipulability.mean, base.metrics.manipulability.mean);
         ns.manipulability_gain = Some(if m_cl > 0.0 { m_ns / m_cl - 1.0 } else { 0.0 });
+        ns.manipulability_baseline = Some(base.per_step.manipulability.clone());
         if let Some(report) = &ns.nullspace
             && !report.active
         {
@@ -495,6 +499,7 @@ fn finish(
         outcome: run.outcome,
         nullspace,
         manipulability_gain: None,
+        manipulability_baseline: None,
     }
 }
 

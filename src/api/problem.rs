@@ -280,6 +280,11 @@ impl ApiError {
         )
     }
 
+    /// Seconds after which a retry may succeed (set for a full server).
+    pub fn retry_after(&self) -> Option<u64> {
+        self.retry_after
+    }
+
     /// The status code.
     pub fn status(&self) -> StatusCode {
         self.status

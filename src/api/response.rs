@@ -216,6 +216,10 @@ pub struct PerStepEntry {
     /// |(I − J⁺J)∇w| per point (null-space result only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub projected_gradient_norm: Option<Vec<f64>>,
+    /// The closed-loop manipulability per point, the baseline of `manipulability_gain`
+    /// (null-space result only; present even when closed_loop was not requested).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub manipulability_baseline: Option<Vec<f64>>,
 }
 
 /// Singularity measures per point.
@@ -353,6 +357,7 @@ impl MethodResultEntry {
                 manipulability: per_step.manipulability,
                 singularity: per_step.singularity.map(Into::into),
                 projected_gradient_norm: r.nullspace.map(|n| n.projected_gradient_norm),
+                manipulability_baseline: r.manipulability_baseline,
             },
             outcome,
             diverged_at,

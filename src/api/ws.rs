@@ -4,7 +4,8 @@
 //! level); the server answers `started`, one `step` per path point of the null-space method,
 //! `result` (the SolveResponse fields at the top level) and `done`, then closes with 1000.
 //! Bad input: an `error` message (the problem document's fields) and close 1008; all solve
-//! slots busy: `error` with status 503 and close 1013; shutdown: close 1001.
+//! slots busy: `error` with status 503 and close 1013; out of time: status 503 and close 1011;
+//! shutdown: close 1001.
 //!
 //! Backpressure: steps leave the solver thread through a bounded channel, so a slow client
 //! stalls the solver instead of buffering without bound; a client that goes away (or stops
@@ -46,6 +47,7 @@ pub const MAX_PACE_MS: u64 = 1000;
 const NORMAL: u16 = 1000;
 const GOING_AWAY: u16 = 1001;
 const POLICY: u16 = 1008;
+const INTERNAL: u16 = 1011;
 const TRY_AGAIN_LATER: u16 = 1013;
 
 /// Stream a null-space solve.
@@ -57,7 +59,8 @@ const TRY_AGAIN_LATER: u16 = 1013;
 /// manipulability, manipulability_baseline, projected_gradient_norm}` per path point, then
 /// `{"type":"result", ...SolveResponse}` and `{"type":"done"}`, and closes with 1000. Invalid
 /// input: `{"type":"error", status, title, detail, errors}` and close 1008; all solve slots busy:
-/// the same with status 503 and close 1013; server shutdown: close 1001. Disconnecting cancels
+/// the same with status 503 and close 1013; out of time: status 503, close 1011; server
+/// shutdown: close 1001. Disconnecting cancels
 /// the solve.
 #[utoipa::path(
     get,
@@ -126,7 +129,13 @@ async fn close(tx: &mut Tx, code: u16, reason: &str) {
 }
 
 async fn fail(tx: &mut Tx, e: &ApiError) {
-    let code = if e.status().as_u16() == 503 { TRY_AGAIN_LATER } else { POLICY };
+    // 1013 only where trying again can help (all slots busy); a solve that ran out of time
+    // would run out again: 1011, the server could not complete it; bad input: 1008.
+    let code = match e.status().as_u16() {
+        503 if e.retry_after().is_some() => TRY_AGAIN_LATER,
+        500..=599 => INTERNAL,
+        _ => POLICY,
+    };
     let _ = tx.send(Message::Text(error_message(e).into())).await;
     close(tx, code, e.problem().title.as_str()).await;
 }

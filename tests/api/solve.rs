@@ -241,3 +241,15 @@ async fn identical_requests_are_answered_from_the_cache() {
         assert_eq!(off.post_raw("/solve", "{}").await.headers["x-cache"], "off");
     }
 }
+
+#[tokio::test]
+async fn nullspace_alone_carries_its_closed_loop_baseline() {
+    let app = spawn_app().await;
+    let both = app.post("/solve", &json!({"methods": ["closed_loop", "nullspace"]})).await.body;
+    let alone = app.post("/solve", &json!({"methods": ["nullspace"]})).await.body;
+    assert!(alone["results"]["closed_loop"].is_null());
+    assert_eq!(
+        alone["results"]["nullspace"]["per_step"]["manipulability_baseline"],
+        both["results"]["closed_loop"]["per_step"]["manipulability"]
+    );
+}

@@ -207,3 +207,16 @@ async fn pings_are_answered_and_a_silent_client_is_closed() {
     assert_eq!(code, Some(1008));
     let _ = CloseCode::Normal;
 }
+
+#[tokio::test]
+async fn a_stream_out_of_time_closes_with_1011() {
+    let app = spawn_app_with(Config { solve_timeout: Duration::from_millis(1), ..Config::default() }).await;
+    let mut ws = connect(&app).await;
+    ws.send(Message::Text("{}".into())).await.unwrap();
+    let (messages, code) = drain(&mut ws).await;
+    assert_eq!(code, Some(1011));
+    let e = messages.last().unwrap();
+    assert_eq!(e["type"], "error");
+    assert_eq!(e["status"], 503);
+    wait_idle(&app).await;
+}
