@@ -72,16 +72,7 @@ pub fn run(
         let manipulability = task_manipulability(&jt);
         let m = per_step.record(target, &path.beams[i], &q, &reached, manipulability, Some(geometry));
         joints.push(&q);
-        control.step(&StepReport {
-            method: Method::Analytic,
-            index: i,
-            q: &q,
-            position_error: m.position_error,
-            orientation_error: m.orientation_error,
-            manipulability: m.manipulability,
-            manipulability_baseline: None,
-            projected_gradient_norm: None,
-        })?;
+        control.step(&StepReport::new(Method::Analytic, i, &q, &m))?;
         previous = Some(q);
     }
     Ok(Run { joints, per_step, outcome: Outcome::Completed, notes })

@@ -194,14 +194,9 @@ pub(crate) fn track(
         let m = per_step.record(target, beam, q.as_slice(), &state.reached, state.manipulability, problem.geometry);
         joints.push(q.as_slice());
         control.step(&StepReport {
-            method,
-            index: i,
-            q: q.as_slice(),
-            position_error: m.position_error,
-            orientation_error: m.orientation_error,
-            manipulability: m.manipulability,
             manipulability_baseline: baseline.and_then(|b| b.get(i).copied()),
             projected_gradient_norm: projected_norm,
+            ..StepReport::new(method, i, q.as_slice(), &m)
         })?;
     }
     if unconverged > 1 {

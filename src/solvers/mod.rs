@@ -115,6 +115,22 @@ pub struct StepReport<'a> {
     pub projected_gradient_norm: Option<f64>,
 }
 
+impl<'a> StepReport<'a> {
+    /// The report of point `index` at `q` with its recorded metrics (no null-space fields).
+    pub fn new(method: Method, index: usize, q: &'a [f64], m: &metrics::PointMetrics) -> Self {
+        Self {
+            method,
+            index,
+            q,
+            position_error: m.position_error,
+            orientation_error: m.orientation_error,
+            manipulability: m.manipulability,
+            manipulability_baseline: None,
+            projected_gradient_norm: None,
+        }
+    }
+}
+
 /// The callback's answer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Flow {

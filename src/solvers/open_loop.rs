@@ -45,16 +45,7 @@ pub fn run(problem: &Problem, q0: &[f64], control: &mut Control) -> Result<Run, 
             problem.geometry,
         );
         joints.push(q.as_slice());
-        control.step(&StepReport {
-            method: Method::OpenLoop,
-            index: i,
-            q: q.as_slice(),
-            position_error: m.position_error,
-            orientation_error: m.orientation_error,
-            manipulability: m.manipulability,
-            manipulability_baseline: None,
-            projected_gradient_norm: None,
-        })?;
+        control.step(&StepReport::new(Method::OpenLoop, i, q.as_slice(), &m))?;
     }
     Ok(Run { joints, per_step, outcome: Outcome::Completed, notes })
 }
