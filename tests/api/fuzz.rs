@@ -114,29 +114,36 @@ fn string_literals(body: &[u8]) -> BTreeSet<String> {
 }
 
 /// Whether `path` (`task.polygon[2][0]`, `robot.dh[1].alpha`, `q`) is made of known field
-/// names and indices only. `None` when it is; the offending part otherwise.
+/// names, keys the client sent (which may contain dots) and indices only. `None` when it is;
+/// the part that names nothing otherwise.
 fn bad_path_part(path: &str, sent_keys: &BTreeSet<String>) -> Option<String> {
-    let mut rest = path;
-    let mut first = true;
-    while !rest.is_empty() {
-        if let Some(r) = rest.strip_prefix('[') {
-            let Some(end) = r.find(']') else { return Some(rest.to_string()) };
-            if r[..end].is_empty() || !r[..end].bytes().all(|b| b.is_ascii_digit()) {
-                return Some(rest.to_string());
-            }
-            rest = &r[end + 1..];
-        } else {
-            let r = if first { rest } else { rest.strip_prefix('.').unwrap_or("\u{0}") };
-            let end = r.find(['.', '[']).unwrap_or(r.len());
-            let name = &r[..end];
-            if !(VOCABULARY.fields.contains(name) || sent_keys.contains(name)) {
-                return Some(name.to_string());
-            }
-            rest = &r[end..];
+    fn parse(rest: &str, first: bool, sent: &BTreeSet<String>) -> Result<(), String> {
+        if rest.is_empty() {
+            return Ok(());
         }
-        first = false;
+        if let Some(r) = rest.strip_prefix('[') {
+            let end = r.find(']').ok_or_else(|| rest.to_string())?;
+            if r[..end].is_empty() || !r[..end].bytes().all(|b| b.is_ascii_digit()) {
+                return Err(rest.to_string());
+            }
+            return parse(&r[end + 1..], false, sent);
+        }
+        let r = if first { rest } else { rest.strip_prefix('.').ok_or_else(|| rest.to_string())? };
+        // The longest name first: a key of the client's may itself contain `.` or `[`.
+        let mut names: Vec<&str> = VOCABULARY.fields.iter().chain(sent).map(String::as_str).collect();
+        names.sort_by_key(|n| std::cmp::Reverse(n.len()));
+        for name in names {
+            if let Some(after) = r.strip_prefix(name)
+                && !name.is_empty()
+                && (after.is_empty() || after.starts_with(['.', '[']))
+                && parse(after, false, sent).is_ok()
+            {
+                return Ok(());
+            }
+        }
+        Err(r.split(['.', '[']).next().unwrap_or(r).to_string())
     }
-    None
+    parse(path, true, sent_keys).err()
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -223,14 +230,15 @@ fn object(fields: Vec<(&str, Option<Value>)>) -> Value {
 // ----------------------------------------------------------------------------------------------
 // Arbitrary JSON.
 
-/// An object key: a field name of the schemas, or any other non-empty key without `.` and `[`
-/// (keys that are empty or contain those are known to give ambiguous paths: see
-/// `known_issue_*` below).
+/// An object key: a field name of the schemas, or any other non-empty key without a backtick
+/// (an empty key is named by an empty path, which means the whole body: finding 3 in
+/// docs/reliability.md; a backtick garbles the path: finding 4, pinned by an ignored test).
 fn key() -> BoxedStrategy<String> {
     prop_oneof![
         3 => prop::sample::select(VOCABULARY.fields.iter().cloned().collect::<Vec<_>>()),
         1 => "[a-z_]{1,10}",
-        1 => "[^.\\[\\p{C}]{1,6}",
+        1 => "[a-z]{1,3}[.?\\[][a-z0-9\\]]{0,3}",
+        1 => "[^`\\p{C}]{1,6}",
     ]
     .boxed()
 }
@@ -815,16 +823,6 @@ fn check(case: &Case, reply: &Reply, elapsed: Duration) -> Result<String, String
             if status == 422 && sent.as_ref().is_some_and(Value::is_object) {
                 return Err("a 422 naming no field of an object body".into());
             }
-        } else if status == 400 && path.split(['.', '[']).any(|s| s == "?") {
-            // Known issue 1 (docs/reliability.md): a syntax error inside an object reports
-            // serde_path_to_error's `?` (a key not read yet) instead of the enclosing field or
-            // the empty body path. Tolerated here, counted, and pinned by
-            // `known_issue_syntax_error_paths_have_no_question_mark` (ignored until fixed).
-            let rest: String = path.split('.').filter(|s| *s != "?").collect::<Vec<_>>().join(".");
-            if let Some(part) = bad_path_part(&rest, &sent_keys) {
-                return Err(format!("errors[].path `{path}` does not name a request field (`{part}`)"));
-            }
-            return Ok(format!("{kind} (known issue 1: `?` in errors[].path)"));
         } else if let Some(part) = bad_path_part(path, &sent_keys) {
             return Err(format!("errors[].path `{path}` does not name a request field (`{part}`)"));
         }
@@ -895,14 +893,12 @@ fn fuzz_arbitrary_json_and_bytes() {
 }
 
 // ----------------------------------------------------------------------------------------------
-// Known issues the fuzzers found (docs/reliability.md, "Issues found"): each pinned by a test
-// of the behaviour the contract asks for, ignored until the service is fixed. Run them with
-// `cargo test --test api known_issue -- --ignored`.
+// Regressions of what the fuzzers found (docs/reliability.md, "Issues found").
 
-/// Known issue 1: a syntax error reports `?` segments in errors[].path: `{` gives `?` (should
-/// be the empty body path), `{"task": {"dt": 1` gives `task.?` (should be `task.dt` or `task`).
+/// Finding 1: a syntax error reported `?` segments in errors[].path (`{` gave `?`,
+/// `{"task": {"dt": 1` gave `task.?`).
 #[tokio::test]
-async fn known_issue_syntax_error_paths_have_no_question_mark() {
+async fn syntax_error_paths_have_no_question_mark() {
     let app = spawn_app().await;
     for (body, want) in [("{", ""), (r#"{"ta"#, ""), (r#"{"task": {"dt": 1"#, "task")] {
         let r = app.post_raw("/solve", body).await;
@@ -911,12 +907,26 @@ async fn known_issue_syntax_error_paths_have_no_question_mark() {
     }
 }
 
-/// Known issue 2: an unknown field whose name contains a `.` is named twice:
-/// `{"task": {"a.b": 1}}` gives `task.a.b.a.b` (should be `task.a.b`).
+/// Finding 2: an unknown field whose name contains a `.` was named twice
+/// (`{"task": {"a.b": 1}}` gave `task.a.b.a.b`).
 #[tokio::test]
-async fn known_issue_dotted_unknown_key_is_named_once() {
+async fn dotted_unknown_key_is_named_once() {
     let app = spawn_app().await;
     for (body, want) in [(r#"{"a.b": 1}"#, "a.b"), (r#"{"task": {"a.b": 1}}"#, "task.a.b")] {
+        let r = app.post_raw("/solve", body).await;
+        assert_eq!(r.status, 422, "{body}: {}", r.head());
+        assert_eq!(r.body["errors"][0]["path"], want, "{body}: {}", r.head());
+    }
+}
+
+/// Finding 4: an unknown field whose name contains a backtick is named by a garbled path
+/// (`{"`": null}` gives "`.", `{"task": {"a`b": 1}}` gives "task.a`b.a"): the name is cut out of
+/// serde's message at the first backtick.
+#[tokio::test]
+#[ignore = "finding 4 (docs/reliability.md): a backtick in an unknown key garbles its path"]
+async fn unknown_key_with_a_backtick_is_named_as_sent() {
+    let app = spawn_app().await;
+    for (body, want) in [(r#"{"`": null}"#, "`"), (r#"{"task": {"a`b": 1}}"#, "task.a`b")] {
         let r = app.post_raw("/solve", body).await;
         assert_eq!(r.status, 422, "{body}: {}", r.head());
         assert_eq!(r.body["errors"][0]["path"], want, "{body}: {}", r.head());
