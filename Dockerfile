@@ -9,24 +9,20 @@
 # `--format docker` matters for podman: in its default OCI format it drops HEALTHCHECK.
 
 # ---------------------------------------------------------------------------------------------
-FROM docker.io/library/rust:1.95-slim-bookworm AS build
-WORKDIR /build
-
-# The image's binary does not need the debug info the bench profile keeps (`debug = 1`); leaving
-# it out makes the build faster and the binary several times smaller.
-ENV CARGO_PROFILE_RELEASE_DEBUG=0 \
-    CARGO_PROFILE_RELEASE_STRIP=symbols \
-    CARGO_TERM_COLOR=never \
-    CARGO_INCREMENTAL=0
-
-# 1. Dependencies, in their own layer: it is rebuilt only when Cargo.toml or Cargo.lock change.
-#    Cargo refuses a manifest whose targets have no source, so every target it names
-#    ([lib], [[bin]], [[bench]], [[test]], [[example]], explicit path or the default one, and an
-#    explicit `build = "…"` script) gets a stub, as do src/main.rs and src/lib.rs. The stubs
-#    and the crate's own artifacts are removed again, so nothing built from a stub can outlive
-#    this layer.
-COPY Cargo.toml Cargo.lock ./
+# What the dependency layer is built from: Cargo.lock and Cargo.toml without its [[bench]],
+# [[test]] and [[example]] sections (they change what is built from the crate's own sources,
+# never how a dependency compiles), plus the list of stub sources that manifest needs. The build
+# stage copies only this, and podman and Docker cache a COPY by content: adding a benchmark or
+# a test to Cargo.toml does not rebuild the dependencies.
+FROM docker.io/library/rust:1.95-slim-bookworm AS manifest
+WORKDIR /deps
+COPY Cargo.toml Cargo.lock /src/
+# Cargo refuses a manifest whose targets have no source, so every target the trimmed manifest
+# names ([lib], [[bin]], explicit path or the default one, an explicit `build = "…"` script)
+# gets a stub, as do src/main.rs and src/lib.rs.
 RUN set -eu; \
+    awk '/^[ \t]*\[/ { skip = ($0 ~ /^[ \t]*\[\[(bench|test|example)\]\]/) } !skip' /src/Cargo.toml > Cargo.toml; \
+    cp /src/Cargo.lock Cargo.lock; \
     awk -F'"' ' \
       function flush() { \
         if (kind != "" && path == "" && name != "") { \
@@ -43,14 +39,31 @@ RUN set -eu; \
       pkg && /^[ \t]*build[ \t]*=[ \t]*"/ { print $2 } \
       kind != "" && /^[ \t]*name[ \t]*=/ { name = $2 } \
       kind != "" && /^[ \t]*path[ \t]*=/ { path = $2 } \
-      END { flush() }' Cargo.toml > /tmp/stubs; \
-    printf '%s\n' src/main.rs src/lib.rs >> /tmp/stubs; \
-    while read -r f; do mkdir -p "$(dirname "$f")"; echo 'fn main() {}' > "$f"; done < /tmp/stubs; \
+      END { flush() }' Cargo.toml > stubs; \
+    printf '%s\n' src/main.rs src/lib.rs >> stubs
+
+# ---------------------------------------------------------------------------------------------
+FROM docker.io/library/rust:1.95-slim-bookworm AS build
+WORKDIR /build
+
+# The image's binary does not need the debug info the bench profile keeps (`debug = 1`); leaving
+# it out makes the build faster and the binary several times smaller.
+ENV CARGO_PROFILE_RELEASE_DEBUG=0 \
+    CARGO_PROFILE_RELEASE_STRIP=symbols \
+    CARGO_TERM_COLOR=never \
+    CARGO_INCREMENTAL=0
+
+# 1. Dependencies, in their own layer, rebuilt only when the dependency manifest above changes.
+#    The stubs and the crate's own artifacts are removed again, so nothing built from a stub can
+#    outlive this layer.
+COPY --from=manifest /deps/ ./
+RUN set -eu; \
+    while read -r f; do mkdir -p "$(dirname "$f")"; echo 'fn main() {}' > "$f"; done < stubs; \
     : > src/lib.rs; \
     cargo build --release --locked; \
     cargo clean --release --locked -p laserkin; \
-    xargs rm -f < /tmp/stubs; \
-    rm -rf src /tmp/stubs
+    xargs rm -f < stubs; \
+    rm -rf src stubs
 
 # 2. The crate itself: a code change rebuilds only this layer. Touching the sources makes sure
 #    cargo never takes a stub's fingerprint for the real code's.

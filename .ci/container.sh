@@ -75,5 +75,11 @@ done
 [[ $what == lint ]] && exit 0
 
 # --- the image --------------------------------------------------------------------------------
+# Each build leaves its intermediate images (the next build's layer cache, about 3 GB). Keep a
+# day's worth on a reused machine, drop what is older.
+pm="$(pwd)/../shared/container/podman"
+if [[ -x "$pm" ]] && command -v podman >/dev/null; then
+  "$pm" image prune -f --filter until=24h >/dev/null 2>&1 || true
+fi
 step "tests/container.sh"
 bash tests/container.sh

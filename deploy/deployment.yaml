@@ -1,11 +1,14 @@
 # laserkin: a stateless Deployment. Every replica is interchangeable (no state, no volume), so the
 # Service spreads requests over them and the HorizontalPodAutoscaler adds replicas under load.
 #
-# Resources, sized from the container's measured memory (podman, 2 CPUs; docs/deploy.md):
-# - RSS 8.5 MiB idle; POST /solve {} from 16 connections: 17-22 MiB peak; from 64: 18 MiB.
-# - The worst the default limits admit: 64 requests of 20,000 points each (20 MB responses)
-#   at once peaked at 429 MiB (VmHWM), and the container kept serving under a 768 MiB limit.
-#   Hence memory request 128Mi (steady load with headroom), limit 768Mi (the worst case + 75%).
+# Resources, sized from the container's measured memory (podman, 2 CPUs, peak RSS; docs/deploy.md):
+# - 8.5 MiB idle; 2,000-4,000 distinct default-task POST /solve requests from 16 or 64
+#   connections: 22-42 MiB peak (the response cache full of 300 kB bodies included).
+# - The worst the default request limits admit: 64 distinct 20,000-point requests at once
+#   (20 MB responses each). The response cache is bounded by entries, not bytes, so with its
+#   default of 64 entries it grew to 1.2 GiB; with LASERKIN_CACHE_ENTRIES=16 (below) the peak
+#   was 617 MiB and the container kept serving under a 1 GiB limit.
+#   Hence memory request 128Mi (steady load with headroom), limit 1Gi (that worst case + 65%).
 # - CPU: a default solve (all four methods) takes about 1 ms of one core. Request 500m (the
 #   HPA's 100%), limit 2 cores, and LASERKIN_SOLVE_THREADS=2 to match (solves computing at
 #   once: one per core).
@@ -75,6 +78,10 @@ spec:
             # Retry-After). Keep it equal to limits.cpu.
             - name: LASERKIN_SOLVE_THREADS
               value: "2"
+            # Bounds the memory the response cache can hold (16 x 20 MB at worst; a default-task
+            # response is 300 kB). See the sizing above before raising it.
+            - name: LASERKIN_CACHE_ENTRIES
+              value: "16"
             - name: LASERKIN_SOLVE_TIMEOUT_MS
               value: "10000"
           resources:
@@ -83,7 +90,7 @@ spec:
               memory: 128Mi
             limits:
               cpu: "2"
-              memory: 768Mi
+              memory: 1Gi
           # Give the endpoints controller a moment to take the pod out of the Service before
           # SIGTERM stops the listener, so that no new connection meets a closed port during a
           # rolling update. The server itself then stops within milliseconds.

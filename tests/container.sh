@@ -81,10 +81,16 @@ cat >"$work/ws.py" <<'EOF'
 """A minimal RFC 6455 client. ws.py PORT full: one {} request, expect started, 300 steps, result,
 done and close 1000. ws.py PORT hold: a paced request; print `ready` after `started`, then wait
 for the server's close and print its code. Exit 0 ok, 1 failure, 3 no WebSocket endpoint (404)."""
-import base64, hashlib, json, os, socket, struct, sys
+import base64, hashlib, json, os, socket, struct, sys, time
 
 port, mode = int(sys.argv[1]), sys.argv[2]
-s = socket.create_connection(("127.0.0.1", port), timeout=20)
+for attempt in range(30):
+    try:
+        s = socket.create_connection(("127.0.0.1", port), timeout=20)
+        break
+    except ConnectionRefusedError:
+        if attempt == 29: raise
+        time.sleep(0.1)
 key = base64.b64encode(os.urandom(16)).decode()
 s.sendall((f"GET /ws/solve HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
            f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
@@ -106,7 +112,7 @@ def read(n):
     global buf
     while len(buf) < n:
         chunk = s.recv(65536)
-        if not chunk: raise EOFError("connection closed without a close frame")
+        if not chunk: sys.exit("the connection closed without a close frame")
         buf += chunk
     out, buf = buf[:n], buf[n:]
     return out
@@ -164,7 +170,8 @@ print(f"started, {steps} steps, result, done, close 1000")
 EOF
 
 cat >"$work/load.py" <<'EOF'
-"""Bounded load: load.py PORT CONNECTIONS REQUESTS, POST /solve {} on keep-alive connections."""
+"""Bounded load: load.py PORT CONNECTIONS REQUESTS, POST /solve on keep-alive connections. Every
+request is the default task with its own closed-loop gain, so each is a real solve (no cache hit)."""
 import http.client, json, sys, threading, time
 port, conns, total = map(int, sys.argv[1:4])
 lock, left, status, lat = threading.Lock(), [total], {}, []
@@ -174,9 +181,10 @@ def worker():
         with lock:
             if left[0] == 0: return
             left[0] -= 1
+            body = b'{"closed_loop":{"gain":%.6f}}' % (50 + left[0] * 1e-6)
         t = time.perf_counter()
         try:
-            c.request("POST", "/solve", body=b"{}", headers={"content-type": "application/json"})
+            c.request("POST", "/solve", body=body, headers={"content-type": "application/json"})
             r = c.getresponse(); r.read(); code = r.status
         except Exception:
             code = 0; c.close(); c = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
@@ -229,11 +237,11 @@ EOF
 port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 url="http://127.0.0.1:$port"
 # As deploy/deployment.yaml runs it: read-only root, no capabilities, no new privileges, its
-# memory limit, JSON logs, two solve threads.
-echo "== podman run $image on 127.0.0.1:$port (read-only root, all capabilities dropped, no new privileges, 768 MiB)"
+# memory limit, JSON logs, two solve threads, 16 cache entries.
+echo "== podman run $image on 127.0.0.1:$port (read-only root, all capabilities dropped, no new privileges, 1 GiB)"
 quiet "$pm" run -d --name "$name" -p "127.0.0.1:$port:8080" \
-  --read-only --cap-drop ALL --security-opt no-new-privileges --memory 768m \
-  -e LASERKIN_LOG_FORMAT=json -e LASERKIN_SOLVE_THREADS=2 "$image" >/dev/null \
+  --read-only --cap-drop ALL --security-opt no-new-privileges --memory 1g \
+  -e LASERKIN_LOG_FORMAT=json -e LASERKIN_SOLVE_THREADS=2 -e LASERKIN_CACHE_ENTRIES=16 "$image" >/dev/null \
   || die "podman run"
 
 # Healthy: /healthz answers, then the image's own HEALTHCHECK passes. podman schedules its
@@ -288,7 +296,7 @@ fi
 
 # --- load and memory --------------------------------------------------------------------------
 
-check "load: $load_requests x POST /solve {} on 16 connections, all 200" python3 "$work/load.py" "$port" 16 "$load_requests"
+check "load: $load_requests distinct default-task POST /solve on 16 connections, all 200" python3 "$work/load.py" "$port" 16 "$load_requests"
 sed 's/^/      /' "$work/check.out"
 hwm=$(awk '/VmHWM/{print $2}' "/proc/$pid/status" 2>/dev/null || echo 0)
 rss=$(awk '/VmRSS/{print $2}' "/proc/$pid/status" 2>/dev/null || echo 0)
@@ -313,7 +321,9 @@ check "podman stop: graceful shutdown in the log" bash -c "'$pm' logs '$name' 2>
 if [[ $have_ws == 1 ]]; then
   wait "$ws_pid" || true
   ws_pid=
-  check "podman stop: the open WebSocket is closed with 1001 ($(tr '\n' ' ' <"$work/hold.out"))" grep -q 'close 1001' "$work/hold.out"
+  # The server must send the close frame before it exits: a graceful shutdown that does not
+  # wait for its WebSocket tasks races them and the client sees a bare TCP close instead.
+  check "podman stop: the open WebSocket is closed with 1001 (client: $(tr '\n' ' ' <"$work/hold.out"))" grep -q 'close 1001' "$work/hold.out"
 fi
 check "every log line is JSON (LASERKIN_LOG_FORMAT=json)" bash -c \
   "'$pm' logs '$name' 2>&1 | grep -v systemd | python3 -c 'import json,sys; n=sum(1 for l in sys.stdin if l.strip() and json.loads(l)); assert n, \"no log\"; print(n, \"lines\")'"
