@@ -84,6 +84,9 @@ pub struct LimitArgs {
     /// each for the default task).
     #[arg(long, env = "LASERKIN_CACHE_ENTRIES", default_value_t = 64, value_parser = clap::value_parser!(u64).range(0..=100_000))]
     pub cache_entries: u64,
+    /// Most bytes of cached responses; a response over a quarter of it is not cached.
+    #[arg(long, env = "LASERKIN_CACHE_BYTES", default_value_t = 32 << 20, value_parser = clap::value_parser!(u64).range(0..))]
+    pub cache_bytes: u64,
 }
 
 /// Options of `healthcheck`.
@@ -131,6 +134,7 @@ impl LimitArgs {
             solve_timeout: Duration::from_millis(self.solve_timeout_ms),
             cors_origins: Vec::new(),
             cache_entries: size(self.cache_entries),
+            cache_bytes: size(self.cache_bytes),
         }
     }
 }

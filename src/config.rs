@@ -28,6 +28,9 @@ pub struct Config {
     /// Recent `POST /solve` responses kept to answer identical requests without solving
     /// again (0: no cache). About 300 kB per default-task response.
     pub cache_entries: usize,
+    /// Most bytes the response cache holds (bodies over a quarter of it are not cached): the
+    /// cache's memory is bounded by this, whatever the requests.
+    pub cache_bytes: usize,
 }
 
 impl Default for Config {
@@ -40,6 +43,7 @@ impl Default for Config {
             solve_timeout: Duration::from_secs(10),
             cors_origins: Vec::new(),
             cache_entries: 64,
+            cache_bytes: 32 << 20,
         }
     }
 }

@@ -84,18 +84,26 @@ pub async fn run(
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
     let (tx, rx) = watch::channel(false);
+    let tx = std::sync::Arc::new(tx);
     let app = app(AppState::new(config, rx));
     if let Ok(addr) = listener.local_addr() {
         tracing::info!(%addr, version = env!("CARGO_PKG_VERSION"), "listening");
     }
+    let notify = tx.clone();
     axum::serve(listener, app)
         .with_graceful_shutdown(async move {
             shutdown.await;
             tracing::info!("shutdown requested: finishing in-flight requests");
             // Tell long-lived handlers; they hold receivers of this channel.
-            let _ = tx.send(true);
+            let _ = notify.send(true);
         })
-        .await
+        .await?;
+    // Upgraded connections (WebSockets) are not tracked by axum's graceful shutdown: wait for
+    // their tasks, which hold the state and so a receiver, to send 1001 and end.
+    if tokio::time::timeout(Duration::from_secs(5), tx.closed()).await.is_err() {
+        tracing::warn!("WebSocket streams still open after 5 s; stopping anyway");
+    }
+    Ok(())
 }
 
 /// Completes on ctrl-c or SIGTERM (what a container runtime sends to stop a service).

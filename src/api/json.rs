@@ -142,6 +142,18 @@ pub fn opt_objects<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Resu
     Option::<Objects<T>>::deserialize(d).map(|o| o.map(|Objects(v)| v))
 }
 
+/// The field name in the rest of serde's "unknown field `NAME`, expected …" / "missing field
+/// `NAME` at line …" message. A key may itself contain backticks, so the name ends at the closing
+/// backtick that serde's own text follows, not at the first one.
+fn field_name(rest: &str) -> &str {
+    // serde_json appends " at line L column C" to the message.
+    ["`, expected", "`, there are no fields", "` at line "]
+        .iter()
+        .filter_map(|end| rest.find(end))
+        .min()
+        .map_or_else(|| rest.strip_suffix('`').unwrap_or(rest), |i| &rest[..i])
+}
+
 fn classify(path: String, e: serde_json::Error) -> ApiError {
     let message = e.to_string();
     // serde_path_to_error writes `?` for a position it could not name (a key cut off by a
@@ -150,9 +162,7 @@ fn classify(path: String, e: serde_json::Error) -> ApiError {
     // serde names a missing or unknown field in the message, at the path of its parent object
     // (or already at the field itself: compare whole segments, a key may contain dots).
     for prefix in ["unknown field `", "missing field `"] {
-        if let Some(rest) = message.strip_prefix(prefix)
-            && let Some(name) = rest.split('`').next()
-        {
+        if let Some(name) = message.strip_prefix(prefix).map(field_name) {
             let named = path == name || path.ends_with(&format!(".{name}"));
             if !named {
                 path = if path.is_empty() { name.to_string() } else { format!("{path}.{name}") };

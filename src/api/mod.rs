@@ -65,7 +65,7 @@ impl AppState {
     pub fn new(config: Config, shutdown: watch::Receiver<bool>) -> Self {
         let slots = Arc::new(Semaphore::new(config.max_concurrent_solves.max(1)));
         let threads = Arc::new(Semaphore::new(config.solve_threads.max(1)));
-        let cache = cache::ResponseCache::new(config.cache_entries);
+        let cache = cache::ResponseCache::new(config.cache_entries, config.cache_bytes);
         Self {
             inner: Arc::new(Shared {
                 config,

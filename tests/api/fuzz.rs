@@ -923,7 +923,6 @@ async fn dotted_unknown_key_is_named_once() {
 /// (`{"`": null}` gives "`.", `{"task": {"a`b": 1}}` gives "task.a`b.a"): the name is cut out of
 /// serde's message at the first backtick.
 #[tokio::test]
-#[ignore = "finding 4 (docs/reliability.md): a backtick in an unknown key garbles its path"]
 async fn unknown_key_with_a_backtick_is_named_as_sent() {
     let app = spawn_app().await;
     for (body, want) in [(r#"{"`": null}"#, "`"), (r#"{"task": {"a`b": 1}}"#, "task.a`b")] {
