@@ -121,13 +121,15 @@ fn bad_path_part(path: &str, sent_keys: &BTreeSet<String>) -> Option<String> {
         if rest.is_empty() {
             return Ok(());
         }
-        if let Some(r) = rest.strip_prefix('[') {
-            let end = r.find(']').ok_or_else(|| rest.to_string())?;
-            if r[..end].is_empty() || !r[..end].bytes().all(|b| b.is_ascii_digit()) {
-                return Err(rest.to_string());
-            }
-            return parse(&r[end + 1..], false, sent);
+        if let Some(r) = rest.strip_prefix('[')
+            && let Some(end) = r.find(']')
+            && !r[..end].is_empty()
+            && r[..end].bytes().all(|b| b.is_ascii_digit())
+            && parse(&r[end + 1..], false, sent).is_ok()
+        {
+            return Ok(());
         }
+        // A name: first, or after a `.` (a key of the client's may itself start with `[`).
         let r = if first { rest } else { rest.strip_prefix('.').ok_or_else(|| rest.to_string())? };
         // The longest name first: a key of the client's may itself contain `.` or `[`.
         let mut names: Vec<&str> = VOCABULARY.fields.iter().chain(sent).map(String::as_str).collect();
@@ -230,15 +232,14 @@ fn object(fields: Vec<(&str, Option<Value>)>) -> Value {
 // ----------------------------------------------------------------------------------------------
 // Arbitrary JSON.
 
-/// An object key: a field name of the schemas, or any other non-empty key without a backtick
-/// (an empty key is named by an empty path, which means the whole body: finding 3 in
-/// docs/reliability.md; a backtick garbles the path: finding 4, pinned by an ignored test).
+/// An object key: a field name of the schemas, or any other non-empty key (an empty key is
+/// named by an empty path, which means the whole body: finding 3 in docs/reliability.md).
 fn key() -> BoxedStrategy<String> {
     prop_oneof![
         3 => prop::sample::select(VOCABULARY.fields.iter().cloned().collect::<Vec<_>>()),
         1 => "[a-z_]{1,10}",
         1 => "[a-z]{1,3}[.?\\[][a-z0-9\\]]{0,3}",
-        1 => "[^`\\p{C}]{1,6}",
+        1 => "\\PC{1,6}",
     ]
     .boxed()
 }
@@ -919,8 +920,8 @@ async fn dotted_unknown_key_is_named_once() {
     }
 }
 
-/// Finding 4: an unknown field whose name contains a backtick is named by a garbled path
-/// (`{"`": null}` gives "`.", `{"task": {"a`b": 1}}` gives "task.a`b.a"): the name is cut out of
+/// Finding 4: an unknown field whose name contains a backtick was named by a garbled path
+/// (`{"`": null}` gave "`.", `{"task": {"a`b": 1}}` gave "task.a`b.a"): the name was cut out of
 /// serde's message at the first backtick.
 #[tokio::test]
 async fn unknown_key_with_a_backtick_is_named_as_sent() {
