@@ -4,7 +4,7 @@
 //! Gradient: with A = J Jᵀ, ∂w/∂q_k = (w/2)·tr(A⁻¹ ∂A/∂q_k) = w·tr(J⁺ ∂J/∂q_k), J⁺ = Jᵀ A⁻¹,
 //! and ∂J/∂q_k from [`JacobianTerms::column_derivative`] — no finite differences.
 
-use nalgebra::{DVector, Matrix6, Matrix6xX};
+use nalgebra::{DVector, Matrix6, Matrix6xX, Vector3};
 
 use super::dh::Robot;
 use super::jacobian::{BeamTask, JacobianTerms};
@@ -71,16 +71,33 @@ pub fn task_manipulability_gradient_factored(
 ) -> (f64, DVector<f64>) {
     let n = jt.ncols();
     let w = ch.sqrt_det();
-    // G = A⁻¹ J (5 × n), so tr(J⁺ ∂J_k) = Σ_c G[:, c] · ∂J_k[:, c].
+    // G = A⁻¹ J (5 × n), so ∂w/∂q_k = w·tr(J⁺ ∂J/∂q_k) = w·Σ_c G_c · ∂J_c/∂q_k, with
+    // G_c = (g_c, γ_c): g_c its linear part, γ_c = u1·G[3,c] + u2·G[4,c] its angular one.
+    //
+    // The derivatives of the columns (see `JacobianTerms::column_derivative`), summed with the
+    // scalar triple product x·(y × z) = z·(x × y), collapse to O(n):
+    // - c > k: joint k rotates column c as a whole, ∂J_c = (a_k × v_c, a_k × a_c), so
+    //   G_c·∂J_c = a_k · m_c with m_c = v_c × g_c + a_c × γ_c;
+    // - c ≤ k: only the tool point moves, ∂J_c = (a_c × v_k, 0), so G_c·∂J_c = v_k · h_c
+    //   with h_c = g_c × a_c;
+    // hence ∂w/∂q_k = w·(a_k · Σ_{c>k} m_c + v_k · Σ_{c≤k} h_c), v_c = a_c × (p_e − o_c) being
+    // column c's linear part.
     let g = ch.solve_columns(jt);
-    let grad = DVector::from_fn(n, |k, _| {
-        let mut tr = 0.0;
-        for c in 0..n {
-            let (dv, dw) = terms.column_derivative(c, k);
-            tr += g[(0, c)] * dv.x + g[(1, c)] * dv.y + g[(2, c)] * dv.z;
-            tr += g[(3, c)] * task.u1.dot(&dw) + g[(4, c)] * task.u2.dot(&dw);
-        }
-        w * tr
-    });
+    let v = |c: usize| Vector3::new(jt[(0, c)], jt[(1, c)], jt[(2, c)]);
+    let lin = |c: usize| Vector3::new(g[(0, c)], g[(1, c)], g[(2, c)]);
+    let ang = |c: usize| task.u1 * g[(3, c)] + task.u2 * g[(4, c)];
+    let mut grad = DVector::zeros(n);
+    // Suffix sums of m_c (c > k), walking k down.
+    let mut m_after = Vector3::zeros();
+    for k in (0..n).rev() {
+        grad[k] = terms.axes[k].dot(&m_after);
+        m_after += v(k).cross(&lin(k)) + terms.axes[k].cross(&ang(k));
+    }
+    // Prefix sums of h_c (c ≤ k), walking k up.
+    let mut h_upto = Vector3::zeros();
+    for k in 0..n {
+        h_upto += lin(k).cross(&terms.axes[k]);
+        grad[k] = w * (grad[k] + v(k).dot(&h_upto));
+    }
     (w, grad)
 }
