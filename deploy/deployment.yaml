@@ -5,9 +5,10 @@
 # - 8.5 MiB idle; 2,000-4,000 distinct default-task POST /solve requests from 16 or 64
 #   connections: 22-42 MiB peak (the response cache full of 300 kB bodies included).
 # - The worst the default request limits admit: 64 distinct 20,000-point requests at once
-#   (20 MB responses each). The response cache is bounded by entries, not bytes, so with its
-#   default of 64 entries it grew to 1.2 GiB; with LASERKIN_CACHE_ENTRIES=16 (below) the peak
-#   was 617 MiB and the container kept serving under a 1 GiB limit.
+#   (20 MB responses each): 617 MiB peak with LASERKIN_CACHE_ENTRIES=16, serving on under a
+#   1 GiB limit. (Measured while the response cache was bounded by entries only; it is now
+#   also bounded by LASERKIN_CACHE_BYTES, 32 MiB by default, and bodies over a quarter of that
+#   are not cached, so 20 MB responses no longer stay in memory after they are sent.)
 #   Hence memory request 128Mi (steady load with headroom), limit 1Gi (that worst case + 65%).
 # - CPU: a default solve (all four methods) takes about 1 ms of one core. Request 500m (the
 #   HPA's 100%), limit 2 cores, and LASERKIN_SOLVE_THREADS=2 to match (solves computing at
@@ -78,8 +79,8 @@ spec:
             # Retry-After). Keep it equal to limits.cpu.
             - name: LASERKIN_SOLVE_THREADS
               value: "2"
-            # Bounds the memory the response cache can hold (16 x 20 MB at worst; a default-task
-            # response is 300 kB). See the sizing above before raising it.
+            # The response cache: 16 recent responses (a default-task one is 300 kB), and at
+            # most LASERKIN_CACHE_BYTES (default 32 MiB) in all.
             - name: LASERKIN_CACHE_ENTRIES
               value: "16"
             - name: LASERKIN_SOLVE_TIMEOUT_MS
