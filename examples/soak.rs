@@ -562,8 +562,10 @@ async fn budget(a: &Args) -> bool {
             ok = false;
         }
     }
-    // A normal solve still fits the budget afterwards.
-    let r = c.http.post(format!("{}/solve", c.base)).json(&json!({"task": {"points_per_side": 10}})).send().await;
+    // The slot is free: a small solve (24 points, the closed form: well within even a debug
+    // build's 20 ms) still answers afterwards.
+    let small = json!({"task": {"points_per_side": 5, "points_approach": 2}, "methods": ["analytic"]});
+    let r = c.http.post(format!("{}/solve", c.base)).json(&small).send().await;
     let status = r.map(|r| r.status().as_u16()).unwrap_or(0);
     println!("budget: a small solve afterwards: {status}");
     ok && status == 200
