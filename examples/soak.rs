@@ -484,7 +484,10 @@ async fn overload(a: &Args) -> bool {
     println!(
         "overload: meanwhile /fk 200: {fk_ok}, /healthz: {health_ok}, a WebSocket stream gets 503 + close 1013: {ws_busy}"
     );
-    ok &= wrong.is_empty() && fk_ok && health_ok && ws_busy && percentile(&latencies, 0.99) < Duration::from_millis(50);
+    // "At once": far below the time a queued solve would wait (seconds here); 200 ms leaves
+    // room for a debug build and a loaded CI machine.
+    ok &=
+        wrong.is_empty() && fk_ok && health_ok && ws_busy && percentile(&latencies, 0.99) < Duration::from_millis(200);
     // The slow clients go away: their solves stop at the next point and the slots free up.
     for h in &slow {
         h.abort();

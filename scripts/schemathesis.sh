@@ -36,6 +36,7 @@ echo "== schemathesis $version against $SERVER_URL (seed $seed, $examples exampl
 #   the schema cannot say that a polygon must be simple, that gain·dt must lie in (0, 2), that
 #   a pose must be a rigid transform or that a path must be in the arm's reach; those are the
 #   documented 422s (every one of them is checked by the other checks: problem+json, schema).
+set +e
 "$venv/bin/schemathesis" run openapi/openapi.json \
   --url "$SERVER_URL" \
   --checks all \
@@ -52,11 +53,12 @@ echo "== schemathesis $version against $SERVER_URL (seed $seed, $examples exampl
   --report junit --report-dir "$tmp/report" \
   2>&1 | tee "$tmp/out.txt"
 rc=${PIPESTATUS[0]}
+set -e
 if ! kill -0 "$SERVER_PID" 2>/dev/null; then
   echo "schemathesis: the server died during the run" >&2
   exit 1
 fi
-summary=$(grep -E '^[0-9]+ (passed|failed)|passed|failed' "$tmp/out.txt" | tail -1 || true)
+summary=$(grep -E '^=+ .* in [0-9.]+s =+$' "$tmp/out.txt" | tail -1 | tr -d '=' | xargs || true)
 if ((rc != 0)); then
   echo "schemathesis: FAILED ($summary)"
   exit "$rc"
