@@ -21,6 +21,8 @@ use super::problem::{ApiError, PROBLEM_JSON, Problem};
 use super::request::SolveRequest;
 use super::response::SolveResponse;
 use super::{AppState, openapi_json, solve_to_json};
+use crate::solve::SolveError;
+use crate::solvers::Stopped;
 
 const INDEX_HTML: &str = include_str!("../../web/index.html");
 const APP_JS: &str = include_str!("../../web/app.js");
@@ -146,7 +148,12 @@ pub async fn solve(
     let deadline = Instant::now() + budget;
     // Wait for a solve thread (first come, first served); a client that leaves meanwhile
     // drops this future and its place in the queue.
-    let thread = state.solve_threads.clone().acquire_owned().await.map_err(|e| ApiError::internal(&e))?;
+    // The wait counts against the time budget too: a request that cannot get a thread in time
+    // gets its 503 when its budget runs out, not whenever a thread frees up.
+    let thread = tokio::time::timeout_at(deadline.into(), state.solve_threads.clone().acquire_owned())
+        .await
+        .map_err(|_| ApiError::from_solve(SolveError::Stopped(Stopped::Deadline), None, budget))?
+        .map_err(|e| ApiError::internal(&e))?;
     let cancel = CancelOnDrop(Arc::new(AtomicBool::new(false)));
     let cancelled = cancel.0.clone();
     let span = tracing::Span::current();
@@ -196,6 +203,8 @@ fn with_cache_header(mut res: Response, value: &'static str) -> Response {
     responses(
         (status = 200, description = "Kinematics of the configuration", body = FkResponse),
         (status = 400, description = "Malformed JSON", body = Problem, content_type = PROBLEM_JSON),
+        (status = 413, description = "Body larger than the limit", body = Problem, content_type = PROBLEM_JSON),
+        (status = 415, description = "Content-Type is not JSON", body = Problem, content_type = PROBLEM_JSON),
         (status = 422, description = "Invalid robot or q (wrong length, out of range)", body = Problem, content_type = PROBLEM_JSON),
     )
 )]
@@ -215,6 +224,8 @@ pub async fn forward_kinematics(ApiJson(request): ApiJson<FkRequest>) -> Result<
     responses(
         (status = 200, description = "The branches", body = IkResponse),
         (status = 400, description = "Malformed JSON", body = Problem, content_type = PROBLEM_JSON),
+        (status = 413, description = "Body larger than the limit", body = Problem, content_type = PROBLEM_JSON),
+        (status = 415, description = "Content-Type is not JSON", body = Problem, content_type = PROBLEM_JSON),
         (status = 422, description = "Not a rigid transform (`pose`), out of reach (`pose`), or an arm outside the closed form's family (`robot.dh`)", body = Problem, content_type = PROBLEM_JSON),
     )
 )]

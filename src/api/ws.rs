@@ -7,10 +7,13 @@
 //! slots busy: `error` with status 503 and close 1013; out of time: status 503 and close 1011;
 //! shutdown: close 1001.
 //!
-//! Backpressure: steps leave the solver thread through a bounded channel, so a slow client
-//! stalls the solver instead of buffering without bound; a client that goes away (or stops
-//! reading) drops the channel's receiver and the solver's progress callback says stop, which
-//! frees the solve slot.
+//! Backpressure without letting a client hold a solver: the solver never waits for the socket.
+//! Its steps go into a buffer sized for the request's own path (at most one message per path
+//! point, so bounded by the point limit, about 300 bytes each), the solve thread is free again
+//! as soon as the computation ends, and the socket side drains the buffer at the client's pace
+//! (or `pace_ms`). A paced or slow stream thus holds only its admission slot, never a solve
+//! thread; a send that stalls for 10 s (a client that stopped reading) ends the stream; a client
+//! that goes away drops the buffer's receiver and a solve still running stops at its next step.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -35,9 +38,9 @@ use crate::solvers::{Flow, Method, StepReport};
 
 /// How long a client may take to send its request after the upgrade.
 const REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
-/// Steps buffered between the solver thread and the socket: enough to keep the socket busy,
-/// small enough that a stalled client stalls the solver within a few steps.
-const STEP_BUFFER: usize = 16;
+/// A send that takes longer than this (the client stopped reading and the TCP buffers are
+/// full) ends the stream.
+const SEND_TIMEOUT: Duration = Duration::from_secs(10);
 /// Keep-alive pings on an otherwise quiet connection.
 const PING_INTERVAL: Duration = Duration::from_secs(15);
 /// The largest `pace_ms`.
@@ -222,29 +225,36 @@ async fn run(
     mut shutdown: tokio::sync::watch::Receiver<bool>,
     state: AppState,
     spec: SolveSpec,
-    slot: SolveSlot,
+    // Held, not used: the stream occupies an admission slot until it ends.
+    _slot: SolveSlot,
     pace_ms: u64,
     streamed_steps: usize,
 ) {
-    // The budget of a paced stream includes its pacing.
-    let budget = state.config.solve_timeout + Duration::from_millis(pace_ms * streamed_steps as u64);
+    // The solver does not wait for the socket, so pacing does not count against its budget.
+    let budget = state.config.solve_timeout;
     let deadline = Instant::now() + budget;
     let thread = tokio::select! {
-        t = state.solve_threads.clone().acquire_owned() => match t {
-            Ok(t) => t,
-            Err(e) => return fail(&mut tx, &ApiError::internal(&e)).await,
+        t = tokio::time::timeout_at(deadline.into(), state.solve_threads.clone().acquire_owned()) => match t {
+            Ok(Ok(t)) => t,
+            Ok(Err(e)) => return fail(&mut tx, &ApiError::internal(&e)).await,
+            Err(_) => {
+                let e = ApiError::from_solve(crate::solve::SolveError::Stopped(crate::solvers::Stopped::Deadline), None, budget);
+                return fail(&mut tx, &e).await;
+            }
         },
         _ = client_gone(&mut rx) => return,
         _ = until_shutdown(&mut shutdown) => return close(&mut tx, GOING_AWAY, "server shutting down").await,
     };
     let cancel = Arc::new(AtomicBool::new(false));
-    let (step_tx, mut step_rx) = mpsc::channel::<String>(STEP_BUFFER);
+    // Room for every step the solve can report: the solver never blocks on the socket.
+    let (step_tx, mut step_rx) = mpsc::channel::<String>(streamed_steps.max(1));
     let solver_cancel = cancel.clone();
     let span = tracing::Span::current();
     let solver = tokio::task::spawn_blocking(move || {
         let _span = span.entered();
-        // Held until the solver really ends, even if the client left long before.
-        let (_slot, _thread) = (slot, thread);
+        // The thread is released when the computation ends; the admission slot is held
+        // until the stream ends (it moves back out with the result).
+        let _thread = thread;
         let mut progress = move |s: &StepReport| {
             if solver_cancel.load(Ordering::Relaxed) {
                 return Flow::Stop;
@@ -264,8 +274,8 @@ async fn run(
                 projected_gradient_norm: s.projected_gradient_norm,
             };
             let text = serde_json::to_string(&msg).unwrap_or_default();
-            // Blocks while the buffer is full: the client's pace is the solver's pace.
-            if step_tx.blocking_send(text).is_err() { Flow::Stop } else { Flow::Continue }
+            // Never full (sized for every step); an error means the client went away.
+            if step_tx.try_send(text).is_err() { Flow::Stop } else { Flow::Continue }
         };
         let outcome = solve(&spec, &mut progress, Some(deadline));
         // Closing the step channel ends the stream loop; the result follows.
@@ -302,7 +312,7 @@ async fn run(
         };
         // `None`: the solver finished (its sender dropped).
         let Some(text) = step else { break };
-        if tx.send(Message::Text(text.into())).await.is_err() {
+        if !send_in_time(&mut tx, Message::Text(text.into())).await {
             cancel.store(true, Ordering::Relaxed);
             return;
         }
@@ -322,8 +332,8 @@ async fn run(
     }
     match solver.await {
         Ok(Ok(result)) => {
-            if tx.send(Message::Text(result.into())).await.is_ok()
-                && tx.send(Message::Text(r#"{"type":"done"}"#.into())).await.is_ok()
+            if send_in_time(&mut tx, Message::Text(result.into())).await
+                && send_in_time(&mut tx, Message::Text(r#"{"type":"done"}"#.into())).await
             {
                 close(&mut tx, NORMAL, "done").await;
             }
@@ -331,6 +341,12 @@ async fn run(
         Ok(Err(e)) => fail(&mut tx, &e).await,
         Err(e) => fail(&mut tx, &ApiError::internal(&e)).await,
     }
+}
+
+/// Sends `msg`; false when the socket failed or the client did not take it within
+/// [`SEND_TIMEOUT`] (it stopped reading).
+async fn send_in_time(tx: &mut Tx, msg: Message) -> bool {
+    matches!(tokio::time::timeout(SEND_TIMEOUT, tx.send(msg)).await, Ok(Ok(())))
 }
 
 /// Completes when the client closes, errs, or sends a data message (one request per stream:

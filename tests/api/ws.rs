@@ -150,15 +150,25 @@ async fn a_client_that_disconnects_cancels_its_solve() {
 }
 
 #[tokio::test]
-async fn a_client_that_stops_reading_stalls_the_solver_not_the_server_memory() {
-    // Backpressure: a client that never reads. The solver blocks on the bounded step channel;
-    // the server stays responsive and the solve is still counted as active.
-    let app = spawn_app().await;
-    let mut ws = connect(&app).await;
-    ws.send(Message::Text("{}".into())).await.unwrap();
-    tokio::time::sleep(Duration::from_millis(300)).await;
-    assert_eq!(app.get("/healthz").await.status.as_u16(), 200);
-    drop(ws);
+async fn slow_and_paced_streams_hold_no_solve_thread() {
+    // One solve thread: if a stream held it while its client is slow (paced) or not reading,
+    // every other solve would wait. They must not: the stream's solver runs to its end at once
+    // and the socket side drains its buffer at the client's pace.
+    let app = spawn_app_with(Config { solve_threads: 1, cache_entries: 0, ..Config::default() }).await;
+    let mut paced = connect(&app).await;
+    paced.send(Message::Text(json!({"pace_ms": 100}).to_string().into())).await.unwrap();
+    assert_eq!(next(&mut paced).await.unwrap()["type"], "started");
+    let mut silent = connect(&app).await;
+    silent.send(Message::Text("{}".into())).await.unwrap(); // and never read again
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    let t = Instant::now();
+    let r = app.post("/solve", &json!({"task": {"points_per_side": 20}})).await;
+    assert_eq!(r.status.as_u16(), 200, "{}", r.head());
+    assert!(t.elapsed() < Duration::from_secs(2), "POST waited {:?} behind the streams", t.elapsed());
+    // The paced stream still holds its admission slot (the silent one may have finished: its
+    // whole answer fits in the loopback socket buffers).
+    assert!(app.active_solves().await >= 1);
+    drop((paced, silent));
     wait_idle(&app).await;
 }
 
