@@ -6,6 +6,17 @@ use std::f64::consts::{PI, TAU};
 /// `angle` wrapped into (−π, π].
 #[inline]
 pub fn wrap_to_pi(angle: f64) -> f64 {
+    // Most callers pass angles within a turn of the range (atan2 results plus an offset):
+    // a comparison or one addition, not an fmod, which cost the closed form a third of its time.
+    if angle > -PI && angle <= PI {
+        return angle;
+    }
+    if angle > PI && angle <= PI + TAU {
+        return angle - TAU;
+    }
+    if angle <= -PI && angle > -PI - TAU {
+        return angle + TAU;
+    }
     let mut a = angle.rem_euclid(TAU);
     if a > PI {
         a -= TAU;
@@ -74,6 +85,15 @@ mod tests {
             let u = unwrap_towards(a, r);
             prop_assert!((u - r).abs() <= PI + 1e-12);
             prop_assert!(wrap_to_pi(u - a).abs() < 1e-9);
+        }
+
+        #[test]
+        fn fast_paths_agree_with_the_general_wrap(a in -20.0f64..20.0) {
+            let mut general = a.rem_euclid(TAU);
+            if general > PI {
+                general -= TAU;
+            }
+            prop_assert!((wrap_to_pi(a) - general).abs() < 1e-12 || (wrap_to_pi(a) - general).abs() > TAU - 1e-12);
         }
 
         #[test]

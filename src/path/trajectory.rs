@@ -187,7 +187,15 @@ impl PathSpec {
             );
         }
         let time = (0..total).map(|i| i as f64 * self.dt).collect();
-        let beams = poses.iter().map(|p| BeamTask::new(p.rotation.column(2).into_owned())).collect();
+        // The orientation is held along the path: build each beam frame once per change.
+        let mut beams: Vec<BeamTask> = Vec::with_capacity(poses.len());
+        for (i, p) in poses.iter().enumerate() {
+            let beam = match beams.last() {
+                Some(b) if poses[i - 1].rotation == p.rotation => *b,
+                _ => BeamTask::new(p.rotation.column(2).into_owned()),
+            };
+            beams.push(beam);
+        }
         CuttingPath { poses, time, segments, beams, dt: self.dt }
     }
 }
