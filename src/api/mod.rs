@@ -112,6 +112,16 @@ impl Drop for SolveSlot {
     }
 }
 
+/// Sets its flag when dropped: the handler future is dropped when the client disconnects,
+/// and the solver's progress callback then says stop.
+pub(crate) struct CancelOnDrop(pub(crate) Arc<std::sync::atomic::AtomicBool>);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
 /// A solved request, serialised.
 #[derive(Debug)]
 pub struct Solved {

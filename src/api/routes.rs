@@ -20,7 +20,7 @@ use super::kinematics::{FkRequest, FkResponse, IkRequest, IkResponse};
 use super::problem::{ApiError, PROBLEM_JSON, Problem};
 use super::request::SolveRequest;
 use super::response::SolveResponse;
-use super::{AppState, openapi_json, solve_to_json};
+use super::{AppState, CancelOnDrop, openapi_json, solve_to_json};
 use crate::solve::SolveError;
 use crate::solvers::Stopped;
 
@@ -94,16 +94,6 @@ async fn not_found(uri: Uri) -> ApiError {
 
 async fn method_not_allowed(method: Method, uri: Uri) -> ApiError {
     ApiError::method_not_allowed(method.as_str(), uri.path())
-}
-
-/// Sets its flag when dropped: the handler future is dropped when the client disconnects,
-/// and the solver's progress callback then says stop.
-struct CancelOnDrop(Arc<AtomicBool>);
-
-impl Drop for CancelOnDrop {
-    fn drop(&mut self) {
-        self.0.store(true, Ordering::Relaxed);
-    }
 }
 
 /// Plan a cut.

@@ -32,7 +32,7 @@ use super::json::parse_json_taking;
 use super::problem::ApiError;
 use super::request::SolveRequest;
 use super::response::{SolveResponse, Trajectory};
-use super::{AppState, SolveSlot};
+use super::{AppState, CancelOnDrop, SolveSlot};
 use crate::solve::{SolveSpec, check_reach, solve};
 use crate::solvers::{Flow, Method, StepReport};
 
@@ -245,10 +245,12 @@ async fn run(
         _ = client_gone(&mut rx) => return,
         _ = until_shutdown(&mut shutdown) => return close(&mut tx, GOING_AWAY, "server shutting down").await,
     };
-    let cancel = Arc::new(AtomicBool::new(false));
+    // Whatever way this function returns — client gone, shutdown, a stalled send — the solve
+    // is told to stop (a no-op once it has finished).
+    let cancel = CancelOnDrop(Arc::new(AtomicBool::new(false)));
     // Room for every step the solve can report: the solver never blocks on the socket.
     let (step_tx, mut step_rx) = mpsc::channel::<String>(streamed_steps.max(1));
-    let solver_cancel = cancel.clone();
+    let solver_cancel = cancel.0.clone();
     let span = tracing::Span::current();
     let solver = tokio::task::spawn_blocking(move || {
         let _span = span.entered();
@@ -295,16 +297,13 @@ async fn run(
         let step = tokio::select! {
             step = step_rx.recv() => step,
             _ = client_gone(&mut rx) => {
-                cancel.store(true, Ordering::Relaxed);
                 return;
             }
             _ = until_shutdown(&mut shutdown) => {
-                cancel.store(true, Ordering::Relaxed);
                 return close(&mut tx, GOING_AWAY, "server shutting down").await;
             }
             _ = ping.tick() => {
                 if tx.send(Message::Ping(Vec::new().into())).await.is_err() {
-                    cancel.store(true, Ordering::Relaxed);
                     return;
                 }
                 continue;
@@ -313,18 +312,15 @@ async fn run(
         // `None`: the solver finished (its sender dropped).
         let Some(text) = step else { break };
         if !send_in_time(&mut tx, Message::Text(text.into())).await {
-            cancel.store(true, Ordering::Relaxed);
             return;
         }
         if !pace.is_zero() {
             tokio::select! {
                 () = tokio::time::sleep(pace) => {}
                 _ = client_gone(&mut rx) => {
-                    cancel.store(true, Ordering::Relaxed);
                     return;
                 }
                 _ = until_shutdown(&mut shutdown) => {
-                    cancel.store(true, Ordering::Relaxed);
                     return close(&mut tx, GOING_AWAY, "server shutting down").await;
                 }
             }
