@@ -379,8 +379,9 @@ def check_ik_lm_tool(poses):
 
 def check_fixture(robot):
     """Compare with ../shared/fixtures/reference_fk_jacobian.json when it is there."""
-    for base in (HERE.parents[2] / "shared", Path("/work/shared")):
-        path = base / "fixtures" / "reference_fk_jacobian.json"
+    # The repository's own copy (tests/fixtures), else shared/ beside the checkout.
+    for path in (HERE.parents[1] / "tests" / "fixtures" / "reference_fk_jacobian.json",
+                 HERE.parents[2] / "shared" / "fixtures" / "reference_fk_jacobian.json"):
         if path.exists():
             break
     else:
