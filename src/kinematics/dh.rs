@@ -240,10 +240,6 @@ impl Robot {
     pub fn within_limits(&self, q: &[f64]) -> bool {
         q.iter().zip(&self.joint_limits).all(|(q, l)| l.contains(*q))
     }
-    /// Indices of joints outside their limits.
-    pub fn joints_out_of_limits(&self, q: &[f64]) -> Vec<usize> {
-        q.iter().zip(&self.joint_limits).enumerate().filter(|(_, (q, l))| !l.contains(**q)).map(|(i, _)| i).collect()
-    }
 }
 
 /// The seed's DH table (seed §2, DESIGN.md "The arm"): alpha, a, d in rad and mm.
@@ -311,7 +307,8 @@ mod tests {
     #[test]
     fn limits_membership() {
         let r = Robot::seed_arm();
-        assert!(r.joints_out_of_limits(&[0.0; 6]).is_empty());
-        assert_eq!(r.joints_out_of_limits(&[0.0, 4.0, 0.0, 0.0, -4.0, 0.0]), vec![1, 4]);
+        assert!(r.within_limits(&[0.0; 6]));
+        assert!(!r.within_limits(&[0.0, 4.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(!r.within_limits(&[0.0, 0.0, 0.0, 0.0, -4.0, 0.0]));
     }
 }

@@ -423,11 +423,6 @@ fn wrist_angles(r: &Matrix3<f64>) -> [WristAngles; 2] {
     ]
 }
 
-/// Convenience for callers with a robot at hand: the family's geometry and every branch.
-pub fn inverse_all(robot: &Robot, target: &Pose) -> Result<Result<Vec<IkSolution>, Unreachable>, UnsupportedGeometry> {
-    Ok(ArmGeometry::of(robot)?.solve_all(robot, target))
-}
-
 /// Whether two joint vectors are the same configuration modulo whole turns.
 pub fn same_modulo_turns(a: &[f64], b: &[f64], tol: f64) -> bool {
     a.iter().zip(b).all(|(x, y)| {

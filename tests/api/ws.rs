@@ -7,7 +7,6 @@ use futures_util::{SinkExt, StreamExt};
 use laserkin::config::Config;
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
-use tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode;
 
 use super::helpers::{TestApp, assert_no_stray_nulls, spawn_app, spawn_app_with};
 
@@ -215,7 +214,6 @@ async fn pings_are_answered_and_a_silent_client_is_closed() {
     // No request within the server's 10 s: closed with 1008.
     let (_, code) = drain(&mut ws).await;
     assert_eq!(code, Some(1008));
-    let _ = CloseCode::Normal;
 }
 
 #[tokio::test]
