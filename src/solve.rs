@@ -247,13 +247,28 @@ const WARNINGS_PER_KIND: usize = 5;
 /// At most this many unreachable points are listed.
 const UNREACHABLE_LISTED: usize = 50;
 
-/// Runs a solve. `progress` sees every step of every method and may stop the solve;
-/// `deadline` bounds its time.
+/// Runs a solve. `progress` sees every step of every method and may stop the solve; it should
+/// be cheap (a flag to look at), as its time counts as solver time — use [`solve_streaming`]
+/// for one that serialises or sends. `deadline` bounds the solve's time.
 pub fn solve(
     spec: &SolveSpec,
     progress: &mut dyn FnMut(&StepReport) -> Flow,
     deadline: Option<Instant>,
 ) -> Result<SolveOutcome, SolveError> {
+    solve_with(spec, Control::new(progress, deadline))
+}
+
+/// [`solve`] for a `progress` callback that does work per step: the time spent in it is
+/// measured (two clock reads per step) and left out of each method's `elapsed`.
+pub fn solve_streaming(
+    spec: &SolveSpec,
+    progress: &mut dyn FnMut(&StepReport) -> Flow,
+    deadline: Option<Instant>,
+) -> Result<SolveOutcome, SolveError> {
+    solve_with(spec, Control::timed(progress, deadline))
+}
+
+fn solve_with(spec: &SolveSpec, mut control: Control) -> Result<SolveOutcome, SolveError> {
     let errors = spec.validate();
     if !errors.is_empty() {
         return Err(SolveError::Invalid(errors));
@@ -281,7 +296,6 @@ pub fn solve(
     }
     let geometry = geometry.ok();
     let path = spec.path.build();
-    let mut control = Control::new(progress, deadline);
 
     // Reach, before any solver runs.
     check_reach(robot, &path)?;

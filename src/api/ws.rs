@@ -33,7 +33,7 @@ use super::problem::ApiError;
 use super::request::SolveRequest;
 use super::response::{SolveResponse, Trajectory};
 use super::{AppState, CancelOnDrop, SolveSlot};
-use crate::solve::{SolveSpec, check_reach, solve};
+use crate::solve::{SolveSpec, check_reach, solve_streaming};
 use crate::solvers::{Flow, Method, StepReport};
 
 /// How long a client may take to send its request after the upgrade.
@@ -279,7 +279,7 @@ async fn run(
             // Never full (sized for every step); an error means the client went away.
             if step_tx.try_send(text).is_err() { Flow::Stop } else { Flow::Continue }
         };
-        let outcome = solve(&spec, &mut progress, Some(deadline));
+        let outcome = solve_streaming(&spec, &mut progress, Some(deadline));
         // Closing the step channel ends the stream loop; the result follows.
         drop(progress);
         match outcome {

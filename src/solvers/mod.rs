@@ -151,31 +151,55 @@ pub enum Stopped {
     Deadline,
 }
 
-/// Progress reporting and cancellation for one solve: the callback, the deadline, and the time
-/// spent inside the callback (not counted as solver time).
+/// Progress reporting and cancellation for one solve: the callback, the deadline, and — for a
+/// callback that does real work per step — the time spent inside it (not counted as solver
+/// time).
 pub struct Control<'a> {
     progress: &'a mut dyn FnMut(&StepReport) -> Flow,
     deadline: Option<Instant>,
     in_callback: Duration,
+    timed: bool,
+    steps: u32,
 }
 
+/// Without callback timing the deadline is looked at every this many steps (a clock read costs
+/// about as much as a tenth of a step).
+const DEADLINE_STRIDE: u32 = 16;
+
 impl<'a> Control<'a> {
-    /// A control with a progress callback and an optional deadline.
+    /// A control for a cheap callback (a flag to look at): its time counts as solver time, and
+    /// the deadline is checked every [`DEADLINE_STRIDE`] steps.
     pub fn new(progress: &'a mut dyn FnMut(&StepReport) -> Flow, deadline: Option<Instant>) -> Self {
-        Self { progress, deadline, in_callback: Duration::ZERO }
+        Self { progress, deadline, in_callback: Duration::ZERO, timed: false, steps: 0 }
+    }
+
+    /// A control for a callback that does work per step (serialising, sending): two clock
+    /// reads per step measure it, so that [`Self::callback_time`] can be left out of the
+    /// solver's time; the deadline is checked at every step.
+    pub fn timed(progress: &'a mut dyn FnMut(&StepReport) -> Flow, deadline: Option<Instant>) -> Self {
+        Self { timed: true, ..Self::new(progress, deadline) }
     }
 
     /// Reports a step; `Err` when the solve must stop.
     pub fn step(&mut self, report: &StepReport) -> Result<(), Stopped> {
-        let started = Instant::now();
-        let flow = (self.progress)(report);
-        let now = Instant::now();
-        self.in_callback += now - started;
-        if flow == Flow::Stop {
-            return Err(Stopped::Cancelled);
-        }
-        match self.deadline {
-            Some(d) if now >= d => Err(Stopped::Deadline),
+        let now = if self.timed {
+            let started = Instant::now();
+            let flow = (self.progress)(report);
+            let now = Instant::now();
+            self.in_callback += now - started;
+            if flow == Flow::Stop {
+                return Err(Stopped::Cancelled);
+            }
+            Some(now)
+        } else {
+            if (self.progress)(report) == Flow::Stop {
+                return Err(Stopped::Cancelled);
+            }
+            self.steps = self.steps.wrapping_add(1);
+            (self.deadline.is_some() && self.steps.is_multiple_of(DEADLINE_STRIDE)).then(Instant::now)
+        };
+        match (self.deadline, now) {
+            (Some(d), Some(now)) if now >= d => Err(Stopped::Deadline),
             _ => Ok(()),
         }
     }
@@ -188,7 +212,7 @@ impl<'a> Control<'a> {
         }
     }
 
-    /// Total time spent in the callback so far.
+    /// Total time spent in the callback so far (zero unless [`Self::timed`]).
     pub fn callback_time(&self) -> Duration {
         self.in_callback
     }
