@@ -5,9 +5,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use laserkin::kinematics::Pose;
+use laserkin::kinematics::{ArmGeometry, Pose};
 use laserkin::solve::{SolveSpec, solve};
-use laserkin::solvers::{Flow, Method};
+use laserkin::solvers::{Control, Flow, Method, Problem, analytic, closed_loop, nullspace, open_loop};
 use nalgebra::Vector3;
 
 fn spec_with(methods: &[Method]) -> SolveSpec {
@@ -26,6 +26,34 @@ fn solvers(c: &mut Criterion) {
             b.iter(|| solve(black_box(&s), &mut |_| Flow::Continue, None).unwrap())
         });
     }
+    // Each method's own run on a prepared problem: what its `elapsed_us` measures (no path
+    // generation, reach check, starting configuration or statistics).
+    let path = spec.path.build();
+    let geometry = ArmGeometry::of(&spec.robot).unwrap();
+    let problem = Problem { robot: &spec.robot, geometry: Some(&geometry), path: &path };
+    let q0 = geometry.solve(&spec.robot, &path.poses[0], spec.configuration).unwrap().q.to_vec();
+    let mut go = |_: &laserkin::solvers::StepReport| Flow::Continue;
+    c.bench_function("method_analytic", |b| {
+        b.iter(|| analytic::run(black_box(&problem), &geometry, spec.configuration, &mut Control::new(&mut go, None)))
+    });
+    c.bench_function("method_open_loop", |b| {
+        b.iter(|| open_loop::run(black_box(&problem), &q0, &mut Control::new(&mut go, None)))
+    });
+    c.bench_function("method_closed_loop", |b| {
+        b.iter(|| closed_loop::run(black_box(&problem), &q0, &spec.closed_loop, &mut Control::new(&mut go, None)))
+    });
+    c.bench_function("method_nullspace", |b| {
+        b.iter(|| {
+            nullspace::run(
+                black_box(&problem),
+                &q0,
+                &spec.closed_loop,
+                &spec.nullspace,
+                None,
+                &mut Control::new(&mut go, None),
+            )
+        })
+    });
     c.bench_function("solve_all_four", |b| b.iter(|| solve(black_box(&spec), &mut |_| Flow::Continue, None).unwrap()));
     let mut nozzle = spec_with(&[Method::Nullspace]);
     nozzle.robot = nozzle.robot.with_tool(Pose::from_translation(Vector3::new(30.0, 0.0, 0.0)));
