@@ -325,17 +325,24 @@ fn singularity_measures_match_the_geometry() {
 }
 
 #[test]
-fn terms_from_the_jacobian_pass_equal_the_separate_ones() {
+fn jacobian_terms_rebuild_the_jacobian_and_differentiate_it() {
     let robot = tool_offset_robot();
     let q = [0.3, -0.2, 1.1, 0.4, -0.9, 2.0];
-    let mut j = nalgebra::Matrix6xX::zeros(6);
-    let mut terms = robot.jacobian_terms(&[0.0; 6]);
-    let pose = robot.pose_jacobian_and_terms_into(&q, &mut j, &mut terms);
-    let separate = robot.jacobian_terms(&q);
-    assert_eq!(pose, robot.forward(&q));
-    assert_eq!(j, robot.jacobian(&q));
-    for c in 0..6 {
-        assert!((terms.axes[c] - separate.axes[c]).norm() < 1e-15);
-        assert!((terms.levers[c] - separate.levers[c]).norm() < 1e-12);
+    let terms = robot.jacobian_terms(&q);
+    assert_eq!(terms.tool, robot.forward(&q));
+    assert!((terms.jacobian() - robot.jacobian(&q)).amax() < 1e-12);
+    // ∂J_c/∂q_k against central differences of the Jacobian.
+    let h = 1e-6;
+    for k in 0..6 {
+        let (mut plus, mut minus) = (q, q);
+        plus[k] += h;
+        minus[k] -= h;
+        let numeric = (robot.jacobian(&plus) - robot.jacobian(&minus)) / (2.0 * h);
+        for c in 0..6 {
+            let (linear, angular) = terms.column_derivative(c, k);
+            let want = numeric.column(c);
+            assert!((linear - want.fixed_rows::<3>(0)).amax() < 1e-6, "∂J_{c}/∂q_{k} linear");
+            assert!((angular - want.fixed_rows::<3>(3)).amax() < 1e-9, "∂J_{c}/∂q_{k} angular");
+        }
     }
 }

@@ -36,20 +36,6 @@ impl Robot {
     /// [`pose_and_jacobian`](Self::pose_and_jacobian) into an existing 6 × dof matrix (the
     /// solvers' loops reuse one, allocation-free).
     pub fn pose_and_jacobian_into(&self, q: &[f64], j: &mut Matrix6xX<f64>) -> Pose {
-        self.chain_pass(q, j, None)
-    }
-
-    /// The same pass, also filling `terms` (axes and lever arms, for the Jacobian's
-    /// derivatives) at the cost of a few stores.
-    pub fn pose_jacobian_and_terms_into(&self, q: &[f64], j: &mut Matrix6xX<f64>, terms: &mut JacobianTerms) -> Pose {
-        let pose = self.chain_pass(q, j, Some(&mut terms.levers));
-        terms.axes.clear();
-        terms.axes.extend((0..self.dof()).map(|c| j.fixed_view::<3, 1>(3, c).into_owned()));
-        terms.tool = pose;
-        pose
-    }
-
-    fn chain_pass(&self, q: &[f64], j: &mut Matrix6xX<f64>, mut levers: Option<&mut Vec<Vector3<f64>>>) -> Pose {
         assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
         assert_eq!(j.ncols(), self.dof(), "Jacobian buffer must have one column per joint");
         let n = self.dof();
@@ -64,17 +50,10 @@ impl Robot {
         }
         let mut lever = t.rotation * self.tool().translation;
         let tool = t.compose(self.tool());
-        if let Some(l) = levers.as_mut() {
-            l.clear();
-            l.resize(n, Vector3::zeros());
-        }
         for i in (0..n).rev() {
             lever += j.fixed_view::<3, 1>(0, i);
             let z: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
             j.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(&lever));
-            if let Some(l) = levers.as_mut() {
-                l[i] = lever;
-            }
         }
         tool
     }
@@ -196,13 +175,12 @@ impl BeamTask {
 
     /// [`task_jacobian`](Self::task_jacobian) into an existing 5 × n matrix.
     pub fn task_jacobian_into(&self, j: &Matrix6xX<f64>, t: &mut Matrix5xX<f64>) {
-        for c in 0..j.ncols() {
-            let w = Vector3::new(j[(3, c)], j[(4, c)], j[(5, c)]);
-            t[(0, c)] = j[(0, c)];
-            t[(1, c)] = j[(1, c)];
-            t[(2, c)] = j[(2, c)];
-            t[(3, c)] = self.u1.dot(&w);
-            t[(4, c)] = self.u2.dot(&w);
+        assert_eq!(j.ncols(), t.ncols(), "one task Jacobian column per joint");
+        for (from, to) in j.as_slice().chunks_exact(6).zip(t.as_mut_slice().chunks_exact_mut(5)) {
+            let w = Vector3::new(from[3], from[4], from[5]);
+            to[..3].copy_from_slice(&from[..3]);
+            to[3] = self.u1.dot(&w);
+            to[4] = self.u2.dot(&w);
         }
     }
 

@@ -7,8 +7,8 @@
 use nalgebra::{DVector, Matrix6, Matrix6xX, Vector3};
 
 use super::dh::Robot;
-use super::jacobian::{BeamTask, JacobianTerms};
-use super::linalg::{Cholesky5, gram5};
+use super::jacobian::BeamTask;
+use super::linalg::{Ldlt5, gram5};
 
 /// Manipulability of the full 6-row Jacobian: |det J| for six joints, sqrt(det(J Jᵀ)) otherwise.
 pub fn full_manipulability(j: &Matrix6xX<f64>) -> f64 {
@@ -23,16 +23,16 @@ pub fn full_manipulability(j: &Matrix6xX<f64>) -> f64 {
 
 /// Manipulability of a 5-row task Jacobian, sqrt(det(J Jᵀ)).
 pub fn task_manipulability(jt: &nalgebra::Matrix5xX<f64>) -> f64 {
-    // A = J Jᵀ is symmetric positive semi-definite: a failed Cholesky means det ≈ 0.
-    Cholesky5::new(&gram5(jt)).map_or(0.0, |ch| ch.sqrt_det())
+    // A = J Jᵀ is symmetric positive semi-definite: a failed factorisation means det ≈ 0.
+    Ldlt5::new(&gram5(jt)).map_or(0.0, |ch| ch.sqrt_det())
 }
 
 impl Robot {
     /// Task manipulability at `q` and its analytic gradient (dof entries). At an exact
     /// singularity (w = 0) the gradient of sqrt(det) is undefined; it is returned as zero.
     pub fn task_manipulability_gradient(&self, q: &[f64], task: &BeamTask) -> (f64, DVector<f64>) {
-        let terms = self.jacobian_terms(q);
-        task_manipulability_gradient_from(&terms, &task.task_jacobian(&terms.jacobian()), task)
+        let j = self.jacobian(q);
+        task_manipulability_gradient_of(&j, &task.task_jacobian(&j), task)
     }
 
     /// Task manipulability by central differences of step `h` rad — the reference the analytic
@@ -50,27 +50,34 @@ impl Robot {
     }
 }
 
-/// The gradient from already computed terms and task Jacobian (the solvers have both).
-pub fn task_manipulability_gradient_from(
-    terms: &JacobianTerms,
+/// The gradient from an already computed geometric Jacobian (its angular rows are the joint
+/// axes) and task Jacobian.
+pub fn task_manipulability_gradient_of(
+    jacobian: &Matrix6xX<f64>,
     jt: &nalgebra::Matrix5xX<f64>,
     task: &BeamTask,
 ) -> (f64, DVector<f64>) {
-    let Some(ch) = Cholesky5::new(&gram5(jt)) else {
-        return (0.0, DVector::zeros(jt.ncols()));
+    let mut grad = DVector::zeros(jt.ncols());
+    let Some(ch) = Ldlt5::new(&gram5(jt)) else {
+        return (0.0, grad);
     };
-    task_manipulability_gradient_factored(terms, jt, task, &ch)
+    let w = ch.sqrt_det();
+    task_manipulability_gradient_into(jacobian, jt, task, w, &ch.solve_columns(jt), &mut grad);
+    (w, grad)
 }
 
-/// The gradient given the Cholesky factor of J Jᵀ as well (the solvers have it).
-pub fn task_manipulability_gradient_factored(
-    terms: &JacobianTerms,
+/// The gradient into `grad`, given w and G = (J Jᵀ)⁻¹ J (the null-space solver has both, and
+/// projects with G as well). Only the joint axes are needed beyond J_t: the angular rows of the
+/// geometric `jacobian`.
+pub fn task_manipulability_gradient_into(
+    jacobian: &Matrix6xX<f64>,
     jt: &nalgebra::Matrix5xX<f64>,
     task: &BeamTask,
-    ch: &Cholesky5,
-) -> (f64, DVector<f64>) {
+    w: f64,
+    g: &nalgebra::Matrix5xX<f64>,
+    grad: &mut DVector<f64>,
+) {
     let n = jt.ncols();
-    let w = ch.sqrt_det();
     // G = A⁻¹ J (5 × n), so ∂w/∂q_k = w·tr(J⁺ ∂J/∂q_k) = w·Σ_c G_c · ∂J_c/∂q_k, with
     // G_c = (g_c, γ_c): g_c its linear part, γ_c = u1·G[3,c] + u2·G[4,c] its angular one.
     //
@@ -82,22 +89,23 @@ pub fn task_manipulability_gradient_factored(
     //   with h_c = g_c × a_c;
     // hence ∂w/∂q_k = w·(a_k · Σ_{c>k} m_c + v_k · Σ_{c≤k} h_c), v_c = a_c × (p_e − o_c) being
     // column c's linear part.
-    let g = ch.solve_columns(jt);
     let v = |c: usize| Vector3::new(jt[(0, c)], jt[(1, c)], jt[(2, c)]);
+    let axis = |c: usize| Vector3::new(jacobian[(3, c)], jacobian[(4, c)], jacobian[(5, c)]);
     let lin = |c: usize| Vector3::new(g[(0, c)], g[(1, c)], g[(2, c)]);
     let ang = |c: usize| task.u1 * g[(3, c)] + task.u2 * g[(4, c)];
-    let mut grad = DVector::zeros(n);
+    if grad.len() != n {
+        *grad = DVector::zeros(n);
+    }
     // Suffix sums of m_c (c > k), walking k down.
     let mut m_after = Vector3::zeros();
     for k in (0..n).rev() {
-        grad[k] = terms.axes[k].dot(&m_after);
-        m_after += v(k).cross(&lin(k)) + terms.axes[k].cross(&ang(k));
+        grad[k] = axis(k).dot(&m_after);
+        m_after += v(k).cross(&lin(k)) + axis(k).cross(&ang(k));
     }
     // Prefix sums of h_c (c ≤ k), walking k up.
     let mut h_upto = Vector3::zeros();
     for k in 0..n {
-        h_upto += lin(k).cross(&terms.axes[k]);
+        h_upto += lin(k).cross(&axis(k));
         grad[k] = w * (grad[k] + v(k).dot(&h_upto));
     }
-    (w, grad)
 }

@@ -9,7 +9,7 @@
 //! - [`inverse`]: the closed-form inverse, all 8 branches (seed §5.1);
 //! - [`angles`]: wrapping and unwrapping joint angles;
 //! - [`pose`]: rigid transforms;
-//! - [`linalg`]: the 5×5 Cholesky and the null-space basis of the task Jacobian.
+//! - [`linalg`]: the 5×5 L D Lᵀ and the null-space basis of the task Jacobian.
 
 pub mod angles;
 pub mod dh;

@@ -7,18 +7,21 @@
 //! the error of i+1 instead is the classic off-by-one that doubles the error). K·dt must lie in
 //! (0, 2) for the discrete error dynamics e ← (1 − K·dt)·e to contract. J⁺ is damped near
 //! singularities. With `refine`, each point is then corrected by Newton steps
-//! q ← q + J⁺(q)·e(q) until the error is below `tolerance` — quadratic convergence, so one or two
-//! steps reach machine precision.
+//! q ← q + J⁺(q)·e(q) until the error is below `tolerance` — quadratic convergence: on the
+//! default task the prediction misses by up to 0.07 mm, one step leaves ≤ 1.3e-5 mm and the
+//! second ≤ 1e-12 mm (286 of 300 points take two steps, 8 take three). Warm-starting each point
+//! with the previous point's correction saved only those 8 third steps — the Euler residue
+//! changes quickly where the time scaling accelerates — and re-applied a correction made for
+//! the previous point's J, whose null-space part is motion the method did not ask for; it was
+//! dropped.
 //!
 //! The null-space method is this loop plus a joint velocity in the null space of J
 //! ([`Secondary`]); the refinement steps J⁺e are minimum-norm and so leave that motion alone.
 
-use nalgebra::{DVector, Matrix5xX, Vector5};
+use nalgebra::{DVector, Vector5};
 
 use super::differential::{Damping, Evaluation, feed_forward, task_error};
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
-use crate::kinematics::jacobian::JacobianTerms;
-use crate::kinematics::linalg::Cholesky5;
 use crate::kinematics::{BeamTask, Pose, Robot};
 
 /// Parameters of the closed-loop method.
@@ -44,17 +47,9 @@ impl Default for ClosedLoopParams {
 
 /// Something that adds a null-space joint velocity at each point: the objective's gradient.
 pub trait Secondary {
-    /// ∇w at `q`, given the kinematics there: `terms`, the task Jacobian `jt` of `beam`, and
-    /// the Cholesky factor of the undamped J Jᵀ when available.
-    fn gradient(
-        &mut self,
-        robot: &Robot,
-        q: &[f64],
-        terms: &JacobianTerms,
-        jt: &Matrix5xX<f64>,
-        factor: Option<&Cholesky5>,
-        beam: &BeamTask,
-    ) -> DVector<f64>;
+    /// ∇w at `q` into `out`, given the kinematics there: `state` has the Jacobian's terms, the
+    /// task Jacobian of `beam` and, when J Jᵀ is undamped, G = (J Jᵀ)⁻¹ J.
+    fn gradient(&mut self, robot: &Robot, q: &[f64], state: &Evaluation, beam: &BeamTask, out: &mut DVector<f64>);
 }
 
 /// Whether a task error is within tolerance: position (mm) and rotation (rad) norms.
@@ -105,15 +100,14 @@ pub(crate) fn track(
         Ok((Run { joints, per_step, outcome: Outcome::Diverged { index }, notes }, trace))
     };
 
-    // The null-space gradient needs the Jacobian's terms; plain closed loop does not.
-    let mut state = Evaluation::new(robot, secondary.is_some());
+    let mut state = Evaluation::new(robot);
     let mut q = DVector::from_column_slice(q0);
     state.update(robot, q.as_slice(), &path.beams[0], &damping);
-    // The null-space velocity decided at the previous point, already projected and scaled.
-    let mut null_velocity: Option<DVector<f64>> = None;
-    // Warm start for the refinement (see below) and a scratch copy of the prediction.
-    let mut correction = DVector::<f64>::zeros(robot.dof());
-    let mut predicted = DVector::<f64>::zeros(robot.dof());
+    // The null-space velocity decided at the previous point, already projected and scaled,
+    // and the buffers it is made in.
+    let mut null_velocity = DVector::<f64>::zeros(robot.dof());
+    let mut has_null_velocity = false;
+    let mut gradient = DVector::<f64>::zeros(robot.dof());
 
     for i in 0..n {
         let (target, beam) = (&path.poses[i], &path.beams[i]);
@@ -124,22 +118,16 @@ pub(crate) fn track(
             if !state.add_pinv(&(v + e * params.gain), path.dt, &mut q) {
                 return diverged(joints, per_step, notes, trace, i);
             }
-            if let Some(nv) = null_velocity.take() {
-                q.axpy(path.dt, &nv, 1.0);
+            if has_null_velocity {
+                q.axpy(path.dt, &null_velocity, 1.0);
+                has_null_velocity = false;
             }
-            // The Newton correction the previous point needed is the second-order residue of
-            // the Euler step, which varies smoothly along the path: adding it as a warm start
-            // leaves one Newton step instead of two at most points.
-            if params.refine {
-                q += &correction;
-            }
-            if q.iter().any(|x| !x.is_finite()) {
+            if q.as_slice().iter().any(|x| !x.is_finite()) {
                 return diverged(joints, per_step, notes, trace, i);
             }
             state.update(robot, q.as_slice(), beam, &damping);
         }
         if params.refine {
-            predicted.copy_from(&q);
             let mut ok = false;
             for _ in 0..=params.max_iterations {
                 let e = task_error(target, beam, &state.reached);
@@ -150,13 +138,11 @@ pub(crate) fn track(
                 if !state.add_pinv(&e, 1.0, &mut q) {
                     break;
                 }
-                if q.iter().any(|x| !x.is_finite()) {
+                if q.as_slice().iter().any(|x| !x.is_finite()) {
                     return diverged(joints, per_step, notes, trace, i);
                 }
                 state.update(robot, q.as_slice(), beam, &damping);
             }
-            correction.copy_from(&q);
-            correction -= &predicted;
             if !ok {
                 unconverged += 1;
                 if unconverged == 1 {
@@ -181,15 +167,17 @@ pub(crate) fn track(
         }
         let mut projected_norm = None;
         if let Some((sec, k0)) = secondary.as_mut()
-            && let Some(terms) = state.terms()
             && state.invertible()
         {
-            let g = sec.gradient(robot, q.as_slice(), terms, &state.jt, state.undamped_factor(), beam);
-            let pg = state.project_null(&g);
-            trace.projected.push(pg.norm());
-            trace.gradient.push(g.norm());
-            projected_norm = Some(pg.norm());
-            null_velocity = Some(pg * *k0);
+            state.compute_pinv_columns();
+            sec.gradient(robot, q.as_slice(), &state, beam, &mut gradient);
+            state.project_null_into(&gradient, &mut null_velocity);
+            let norm = null_velocity.norm();
+            trace.projected.push(norm);
+            trace.gradient.push(gradient.norm());
+            projected_norm = Some(norm);
+            null_velocity *= *k0;
+            has_null_velocity = true;
         }
         let m = per_step.record(target, beam, q.as_slice(), &state.reached, state.manipulability, problem.geometry);
         joints.push(q.as_slice());
@@ -221,7 +209,7 @@ pub fn solve_pose(
 ) -> (Vec<f64>, bool) {
     let damping = Damping::for_robot(robot);
     let mut q = DVector::from_column_slice(q);
-    let mut state = Evaluation::new(robot, false);
+    let mut state = Evaluation::new(robot);
     for _ in 0..max_iterations {
         state.update(robot, q.as_slice(), beam, &damping);
         let e = task_error(target, beam, &state.reached);
@@ -235,7 +223,7 @@ pub fn solve_pose(
             dq *= 0.5 / norm;
         }
         q += dq;
-        if q.iter().any(|x| !x.is_finite()) {
+        if q.as_slice().iter().any(|x| !x.is_finite()) {
             break;
         }
     }

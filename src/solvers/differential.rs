@@ -4,8 +4,7 @@
 
 use nalgebra::{DVector, Matrix5, Matrix5xX, Matrix6xX, Vector3, Vector5};
 
-use crate::kinematics::jacobian::JacobianTerms;
-use crate::kinematics::linalg::{Cholesky5, gram5, project_null};
+use crate::kinematics::linalg::{Ldlt5, gram5, project_null, project_null_1d};
 use crate::kinematics::{BeamTask, Pose, Robot};
 
 /// The 5-vector task error of `reached` against `desired`: position p_d − p (mm), then the
@@ -14,15 +13,30 @@ pub fn task_error(desired: &Pose, beam: &BeamTask, reached: &Pose) -> Vector5<f6
     let b = reached.rotation.column(2).into_owned();
     let axis = b.cross(&beam.beam);
     let s = axis.norm();
+    let c = b.dot(&beam.beam);
     let rotation = if s > 0.0 {
-        axis * (s.atan2(b.dot(&beam.beam)) / s)
-    } else if b.dot(&beam.beam) < 0.0 {
+        axis * angle_over_sine(s, c)
+    } else if c < 0.0 {
         // Exactly opposite: any axis ⟂ beam; u1 is one.
         beam.u1 * std::f64::consts::PI
     } else {
         Vector3::zeros()
     };
     beam.project(&(desired.translation - reached.translation), &rotation)
+}
+
+/// atan2(s, c)/s: the rotation angle between two unit vectors per unit of the sine, s > 0.
+/// Along a converged path the angle is ~1e-16 rad, and atan2 was a tenth of the closed loop's
+/// time; below t = s/c = 1e-3 the series atan(t)/t = 1 − t²/3 + t⁴/5 − t⁶/7 is exact to
+/// t⁸/9 < 1.2e-25.
+#[inline]
+fn angle_over_sine(s: f64, c: f64) -> f64 {
+    if c > 0.0 && s < 1e-3 * c {
+        let t2 = (s / c) * (s / c);
+        (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 / 7.0))) / c
+    } else {
+        s.atan2(c) / s
+    }
 }
 
 /// The feed-forward task velocity from path pose `from` to `to` over `dt` (seed §5.2.1:
@@ -80,14 +94,16 @@ pub struct Evaluation {
     /// Whether damping was applied (λ > 0).
     pub damped: bool,
     /// The factor of J Jᵀ + λ²I; `None` when it is not positive definite.
-    chol: Option<Cholesky5>,
-    /// Axes and levers, kept when the caller needs the Jacobian's derivatives.
-    terms: Option<JacobianTerms>,
+    chol: Option<Ldlt5>,
+    /// G = (J Jᵀ)⁻¹ J of the undamped J, once [`Self::compute_pinv_columns`] has run for this
+    /// evaluation.
+    pinv_cols: Matrix5xX<f64>,
+    pinv_cols_valid: bool,
 }
 
 impl Evaluation {
-    /// Buffers for a robot; `with_terms` keeps the Jacobian's terms (for ∇w).
-    pub fn new(robot: &Robot, with_terms: bool) -> Self {
+    /// Buffers for a robot.
+    pub fn new(robot: &Robot) -> Self {
         let n = robot.dof();
         Self {
             reached: Pose::identity(),
@@ -96,16 +112,14 @@ impl Evaluation {
             manipulability: 0.0,
             damped: false,
             chol: None,
-            terms: with_terms.then(|| robot.jacobian_terms(&vec![0.0; n])),
+            pinv_cols: Matrix5xX::zeros(n),
+            pinv_cols_valid: false,
         }
     }
 
     /// Evaluates at `q` for the task `beam` with `damping`.
     pub fn update(&mut self, robot: &Robot, q: &[f64], beam: &BeamTask, damping: &Damping) {
-        self.reached = match self.terms.as_mut() {
-            Some(terms) => robot.pose_jacobian_and_terms_into(q, &mut self.jacobian, terms),
-            None => robot.pose_and_jacobian_into(q, &mut self.jacobian),
-        };
+        self.reached = robot.pose_and_jacobian_into(q, &mut self.jacobian);
         beam.task_jacobian_into(&self.jacobian, &mut self.jt);
         self.factor(damping);
     }
@@ -113,21 +127,22 @@ impl Evaluation {
     /// (Re)factorises J Jᵀ with `damping`: λ² = λ_max²·(1 − (w/w₀)²) below w₀.
     pub fn factor(&mut self, damping: &Damping) {
         let a = gram5(&self.jt);
-        let undamped = Cholesky5::new(&a);
+        let undamped = Ldlt5::new(&a);
         self.manipulability = undamped.map_or(0.0, |c| c.sqrt_det());
         self.damped = false;
         self.chol = undamped;
+        self.pinv_cols_valid = false;
         if (undamped.is_some() && self.manipulability >= damping.threshold) || damping.lambda_max <= 0.0 {
             return;
         }
         let ratio = if damping.threshold > 0.0 { self.manipulability / damping.threshold } else { 0.0 };
         let lambda2 = damping.lambda_max * damping.lambda_max * (1.0 - ratio * ratio).max(0.0);
-        self.chol = Cholesky5::new(&(a + Matrix5::identity() * lambda2));
+        self.chol = Ldlt5::new(&(a + Matrix5::identity() * lambda2));
         self.damped = lambda2 > 0.0 && self.chol.is_some();
     }
 
-    /// The Cholesky factor of the undamped J Jᵀ, when it exists and no damping is in use.
-    pub fn undamped_factor(&self) -> Option<&Cholesky5> {
+    /// The L D Lᵀ factor of the undamped J Jᵀ, when it exists and no damping is in use.
+    pub fn undamped_factor(&self) -> Option<&Ldlt5> {
         if self.damped { None } else { self.chol.as_ref() }
     }
 
@@ -140,8 +155,11 @@ impl Evaluation {
     #[inline]
     pub fn add_pinv(&self, v: &Vector5<f64>, scale: f64, out: &mut DVector<f64>) -> bool {
         let Some(chol) = &self.chol else { return false };
-        let y = chol.solve(v);
-        out.gemv_tr(scale, &self.jt, &y, 1.0);
+        let y = chol.solve(v) * scale;
+        // out += Jᵀ y column by column (nalgebra's generic gemv was a sixth of the loop).
+        for (o, col) in out.as_mut_slice().iter_mut().zip(self.jt.as_slice().chunks_exact(5)) {
+            *o += col[0] * y[0] + col[1] * y[1] + col[2] * y[2] + col[3] * y[3] + col[4] * y[4];
+        }
         true
     }
 
@@ -151,17 +169,42 @@ impl Evaluation {
         self.add_pinv(v, 1.0, &mut out).then_some(out)
     }
 
-    /// (I − J⁺J) g: the component of `g` that leaves the task unchanged, by an orthonormal
-    /// null-space basis (see [`NullSpace`](crate::kinematics::linalg::NullSpace) for why not by
-    /// subtraction). With damping active
-    /// this is still the projector of the undamped J.
-    pub fn project_null(&self, g: &DVector<f64>) -> DVector<f64> {
-        project_null(&self.jt, g)
+    /// Computes G = (J Jᵀ)⁻¹ J (5 × dof) from the undamped factor; false when there is none
+    /// (damping in use, or J Jᵀ singular). G makes both the manipulability gradient and the
+    /// null-space projection of six joints.
+    pub fn compute_pinv_columns(&mut self) -> bool {
+        if !self.pinv_cols_valid
+            && let Some(ch) = self.undamped_factor()
+        {
+            let ch = *ch;
+            ch.solve_columns_into(&self.jt, &mut self.pinv_cols);
+            self.pinv_cols_valid = true;
+        }
+        self.pinv_cols_valid
     }
 
-    /// The Jacobian's terms, if kept.
-    pub fn terms(&self) -> Option<&JacobianTerms> {
-        self.terms.as_ref()
+    /// G = (J Jᵀ)⁻¹ J, when [`Self::compute_pinv_columns`] has computed it for this evaluation.
+    pub fn pinv_columns(&self) -> Option<&Matrix5xX<f64>> {
+        self.pinv_cols_valid.then_some(&self.pinv_cols)
+    }
+
+    /// (I − J⁺J) g: the component of `g` that leaves the task unchanged, by a null-space
+    /// vector or basis that never subtracts vectors of the size of g (see
+    /// [`NullSpace`](crate::kinematics::linalg::NullSpace) for why): for six joints from G
+    /// ([`project_null_1d`]), otherwise by Householder QR. With damping active this is still the
+    /// projector of the undamped J.
+    pub fn project_null_into(&self, g: &DVector<f64>, out: &mut DVector<f64>) {
+        match self.pinv_columns() {
+            Some(cols) if self.jt.ncols() == 6 => project_null_1d(&self.jt, cols, g, out),
+            _ => *out = project_null(&self.jt, g),
+        }
+    }
+
+    /// [`Self::project_null_into`], allocating.
+    pub fn project_null(&self, g: &DVector<f64>) -> DVector<f64> {
+        let mut out = DVector::zeros(g.len());
+        self.project_null_into(g, &mut out);
+        out
     }
 }
 
@@ -176,7 +219,7 @@ mod tests {
         let robot = Robot::seed_arm().with_tool(Pose::from_translation(Vector3::new(30.0, 0.0, 0.0)));
         let q = [0.3, 0.8, 0.4, -0.6, -1.1, 0.7];
         let task = BeamTask::vertical();
-        let mut p = Evaluation::new(&robot, false);
+        let mut p = Evaluation::new(&robot);
         p.update(&robot, &q, &task, &Damping::none());
         let jt = p.jt.clone();
         let v = Vector5::new(1.0, -2.0, 0.5, 0.01, -0.02);
@@ -187,6 +230,20 @@ mod tests {
         assert!((&jt * &pg).amax() < 1e-10);
         // Idempotent.
         assert!((p.project_null(&pg) - &pg).amax() < 1e-10);
+        // From G = (J Jᵀ)⁻¹ J (six joints) the same projection as by Householder.
+        assert!(p.compute_pinv_columns());
+        let pg1 = p.project_null(&g);
+        assert!((&pg1 - &pg).amax() < 1e-13, "{pg1} vs {pg}");
+    }
+
+    #[test]
+    fn angle_over_sine_matches_atan2_across_the_switch() {
+        for angle in [1e-300, 1e-16, 1e-9, 1e-5, 9.9e-4, 1.0001e-3, 0.01, 0.5, 1.5, 2.5, 3.1] {
+            let (s, c) = (f64::sin(angle), f64::cos(angle));
+            let want = s.atan2(c) / s;
+            let got = angle_over_sine(s, c);
+            assert!((got - want).abs() <= 2.0 * f64::EPSILON * want, "{angle}: {got} vs {want}");
+        }
     }
 
     #[test]

@@ -13,13 +13,12 @@
 //! same effect k0 scales as 1/(N·dt) — halve it when the path takes twice as long (seed §5.3.1:
 //! "for high values of n, k0 should be smaller").
 
-use nalgebra::{DVector, Matrix5xX};
+use nalgebra::DVector;
 
 use super::closed_loop::{ClosedLoopParams, Secondary, track};
+use super::differential::Evaluation;
 use super::{Control, Problem, Run, Stats, Stopped};
-use crate::kinematics::jacobian::JacobianTerms;
-use crate::kinematics::linalg::Cholesky5;
-use crate::kinematics::manipulability::{task_manipulability_gradient_factored, task_manipulability_gradient_from};
+use crate::kinematics::manipulability::{task_manipulability_gradient_into, task_manipulability_gradient_of};
 use crate::kinematics::{BeamTask, Robot};
 
 /// The secondary objective w(q) to increase.
@@ -107,22 +106,24 @@ struct Gradient {
 }
 
 impl Secondary for Gradient {
-    fn gradient(
-        &mut self,
-        robot: &Robot,
-        q: &[f64],
-        terms: &JacobianTerms,
-        jt: &Matrix5xX<f64>,
-        factor: Option<&Cholesky5>,
-        beam: &BeamTask,
-    ) -> DVector<f64> {
+    fn gradient(&mut self, robot: &Robot, q: &[f64], state: &Evaluation, beam: &BeamTask, out: &mut DVector<f64>) {
         match (self.objective, self.mode) {
-            (Objective::Manipulability, GradientMode::Analytic) => match factor {
-                Some(ch) => task_manipulability_gradient_factored(terms, jt, beam, ch).1,
-                None => task_manipulability_gradient_from(terms, jt, beam).1,
-            },
+            (Objective::Manipulability, GradientMode::Analytic) => {
+                match state.pinv_columns() {
+                    Some(g) => task_manipulability_gradient_into(
+                        &state.jacobian,
+                        &state.jt,
+                        beam,
+                        state.manipulability,
+                        g,
+                        out,
+                    ),
+                    // Damped: the gradient of the undamped J's manipulability, factored afresh.
+                    None => *out = task_manipulability_gradient_of(&state.jacobian, &state.jt, beam).1,
+                }
+            }
             (Objective::Manipulability, GradientMode::Numeric) => {
-                robot.task_manipulability_gradient_numeric(q, beam, 1e-6)
+                *out = robot.task_manipulability_gradient_numeric(q, beam, 1e-6);
             }
             (Objective::JointLimits, mode) => {
                 let limits = robot.joint_limits();
@@ -131,21 +132,22 @@ impl Secondary for Gradient {
                     -q.iter().zip(limits).map(|(q, l)| ((q - l.mid()) / l.range()).powi(2)).sum::<f64>() / (2.0 * n)
                 };
                 match mode {
-                    GradientMode::Analytic => DVector::from_iterator(
-                        q.len(),
-                        q.iter().zip(limits).map(|(q, l)| -(q - l.mid()) / (n * l.range() * l.range())),
-                    ),
+                    GradientMode::Analytic => {
+                        for ((o, q), l) in out.iter_mut().zip(q).zip(limits) {
+                            *o = -(q - l.mid()) / (n * l.range() * l.range());
+                        }
+                    }
                     GradientMode::Numeric => {
                         let mut qq = q.to_vec();
                         let h = 1e-6;
-                        DVector::from_fn(q.len(), |k, _| {
+                        for (k, o) in out.iter_mut().enumerate() {
                             qq[k] = q[k] + h;
                             let plus = w(&qq);
                             qq[k] = q[k] - h;
                             let minus = w(&qq);
                             qq[k] = q[k];
-                            (plus - minus) / (2.0 * h)
-                        })
+                            *o = (plus - minus) / (2.0 * h);
+                        }
                     }
                 }
             }

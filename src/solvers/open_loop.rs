@@ -18,7 +18,7 @@ pub fn run(problem: &Problem, q0: &[f64], control: &mut Control) -> Result<Run, 
     let fallback = Damping::for_robot(robot);
     let mut q = DVector::from_column_slice(q0);
     // The seed's undamped inverse; damping only where J Jᵀ cannot be inverted at all.
-    let mut state = Evaluation::new(robot, false);
+    let mut state = Evaluation::new(robot);
     state.update(robot, q.as_slice(), &path.beams[0], &exact);
     for i in 0..n {
         if i > 0 {
@@ -31,7 +31,7 @@ pub fn run(problem: &Problem, q0: &[f64], control: &mut Control) -> Result<Run, 
                 });
                 state.factor(&fallback);
             }
-            if !state.add_pinv(&v, path.dt, &mut q) || q.iter().any(|x| !x.is_finite()) {
+            if !state.add_pinv(&v, path.dt, &mut q) || q.as_slice().iter().any(|x| !x.is_finite()) {
                 return Ok(Run { joints, per_step, outcome: Outcome::Diverged { index: i }, notes });
             }
             state.update(robot, q.as_slice(), &path.beams[i], &exact);
