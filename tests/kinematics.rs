@@ -158,9 +158,19 @@ proptest! {
     #[test]
     fn analytic_gradient_equals_central_differences(q in regular_q(), bx in -1.0f64..1.0, by in -1.0f64..1.0) {
         for robot in [Robot::seed_arm(), tool_offset_robot()] {
+            // Near a singularity of the robot under test (its offsets move them away from
+            // regular_q's filter) the reference is what fails: central differences of a w near
+            // zero are dominated by rounding for small h and by truncation for large h.
+            let s = ArmGeometry::of(&robot).unwrap().singularity(&q);
+            if s.elbow < 0.02 || s.shoulder < 20.0 || s.wrist < 0.02 {
+                continue;
+            }
             for task in [BeamTask::vertical(), BeamTask::new(Vector3::new(bx, by, -1.0))] {
                 let (w, analytic) = robot.task_manipulability_gradient(&q, &task);
-                let numeric = robot.task_manipulability_gradient_numeric(&q, &task, 1e-6);
+                // h = 1e-5 balances truncation (h²) and the rounding of w (1/h): with a tilted
+                // beam w can be 1/20 of |∇w|, and h = 1e-6 let the reference's own noise reach
+                // 1.2e-6·|∇w| (tests/kinematics.proptest-regressions keeps the cases found).
+                let numeric = robot.task_manipulability_gradient_numeric(&q, &task, 1e-5);
                 let scale = analytic.amax().max(w).max(1.0);
                 prop_assert!((&analytic - &numeric).amax() <= 1e-6 * scale, "analytic {} numeric {}", analytic, numeric);
             }
