@@ -24,6 +24,29 @@ pub fn wrap_to_pi(angle: f64) -> f64 {
     a
 }
 
+/// Below this ratio t = sine/cosine, [`atan_over_t`] replaces atan2.
+pub const SMALL_ANGLE_RATIO: f64 = 1e-3;
+
+/// atan(t)/t by its series 1 − t²/3 + t⁴/5 − t⁶/7, for |t| ≤ [`SMALL_ANGLE_RATIO`] (exact to
+/// t⁸/9 < 1.2e-25 there). Along a converged path the beam errors are ~1e-16 rad, and libm's
+/// atan2 for them was a tenth of the closed loop's time.
+#[inline]
+pub fn atan_over_t(t2: f64) -> f64 {
+    1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 / 7.0))
+}
+
+/// atan2(s, c) for s ≥ 0: the angle between two directions from the norm of their cross
+/// product and their dot product, by [`atan_over_t`] when it is small.
+#[inline]
+pub fn angle_from(s: f64, c: f64) -> f64 {
+    if c > 0.0 && s < SMALL_ANGLE_RATIO * c {
+        let t = s / c;
+        t * atan_over_t(t * t)
+    } else {
+        s.atan2(c)
+    }
+}
+
 /// `angle` plus the multiple of 2π that brings it nearest `reference`.
 #[inline]
 pub fn unwrap_towards(angle: f64, reference: f64) -> f64 {
@@ -60,6 +83,15 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn angle_from_matches_atan2_across_the_switch() {
+        for angle in [0.0, 1e-300, 1e-16, 1e-9, 1e-5, 9.9e-4, 1.0001e-3, 0.01, 0.5, 1.5, 2.5, 3.1] {
+            let (s, c) = (f64::sin(angle), f64::cos(angle));
+            let want = s.atan2(c);
+            assert!((angle_from(s, c) - want).abs() <= 2.0 * f64::EPSILON * want, "{angle}");
+        }
+    }
     use proptest::prelude::*;
 
     #[test]

@@ -56,6 +56,13 @@ impl DhLink {
     #[inline]
     pub fn apply_with_step(&self, parent: &Pose, q: f64) -> (Pose, Vector3<f64>) {
         let (st, ct) = (q + self.offset).sin_cos();
+        self.apply_with_step_trig(parent, st, ct)
+    }
+
+    /// [`apply_with_step`](Self::apply_with_step) given sin θ and cos θ of the joint angle
+    /// θ = q + offset.
+    #[inline]
+    pub fn apply_with_step_trig(&self, parent: &Pose, st: f64, ct: f64) -> (Pose, Vector3<f64>) {
         let (sa, ca) = (self.sin_alpha, self.cos_alpha);
         let r = &parent.rotation;
         let (x, y, z) = (r.column(0), r.column(1), r.column(2));

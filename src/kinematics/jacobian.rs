@@ -6,7 +6,7 @@
 
 use nalgebra::{Matrix5xX, Matrix6xX, Vector3};
 
-use super::dh::Robot;
+use super::dh::{MAX_JOINTS, Robot};
 use super::pose::Pose;
 
 /// The joint axes, their lever arms to the tool point and the tool pose for one
@@ -36,15 +36,28 @@ impl Robot {
     /// [`pose_and_jacobian`](Self::pose_and_jacobian) into an existing 6 × dof matrix (the
     /// solvers' loops reuse one, allocation-free).
     pub fn pose_and_jacobian_into(&self, q: &[f64], j: &mut Matrix6xX<f64>) -> Pose {
+        let mut trig = [(0.0, 0.0); MAX_JOINTS];
+        self.pose_jacobian_trig_into(q, j, &mut trig[..self.dof()])
+    }
+
+    /// [`pose_and_jacobian_into`](Self::pose_and_jacobian_into), also leaving (sin θ_i, cos θ_i)
+    /// of every joint angle θ_i = q_i + offset_i in `trig` (the singularity measures are made of
+    /// them). The sines and cosines are taken first, all at once: they do not depend on the
+    /// chain, so they overlap instead of waiting on it.
+    pub fn pose_jacobian_trig_into(&self, q: &[f64], j: &mut Matrix6xX<f64>, trig: &mut [(f64, f64)]) -> Pose {
         assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
         assert_eq!(j.ncols(), self.dof(), "Jacobian buffer must have one column per joint");
+        assert_eq!(trig.len(), self.dof(), "one sine/cosine pair per joint");
         let n = self.dof();
+        for ((t, link), &qi) in trig.iter_mut().zip(self.links()).zip(q) {
+            *t = (qi + link.offset).sin_cos();
+        }
         let mut t = *self.base();
         // Forward: axis z_{i−1} into the angular rows, the link's displacement into the linear
         // rows (overwritten by the backward pass).
-        for (i, (link, &qi)) in self.links().iter().zip(q).enumerate() {
+        for (i, (link, &(st, ct))) in self.links().iter().zip(trig.iter()).enumerate() {
             j.fixed_view_mut::<3, 1>(3, i).copy_from(&t.rotation.column(2));
-            let (next, step) = link.apply_with_step(&t, qi);
+            let (next, step) = link.apply_with_step_trig(&t, st, ct);
             j.fixed_view_mut::<3, 1>(0, i).copy_from(&step);
             t = next;
         }

@@ -96,9 +96,9 @@ impl Ldlt5 {
         if out.ncols() != b.ncols() {
             *out = Matrix5xX::zeros(b.ncols());
         }
-        for c in 0..b.ncols() {
-            let x = self.solve(&b.fixed_view::<5, 1>(0, c).into_owned());
-            out.set_column(c, &x);
+        for (from, to) in b.as_slice().chunks_exact(5).zip(out.as_mut_slice().chunks_exact_mut(5)) {
+            let x = self.solve(&Vector5::new(from[0], from[1], from[2], from[3], from[4]));
+            to.copy_from_slice(x.as_slice());
         }
     }
 

@@ -89,6 +89,7 @@ pub fn task_manipulability_gradient_into(
     //   with h_c = g_c × a_c;
     // hence ∂w/∂q_k = w·(a_k · Σ_{c>k} m_c + v_k · Σ_{c≤k} h_c), v_c = a_c × (p_e − o_c) being
     // column c's linear part.
+    assert!(jacobian.ncols() == n && g.ncols() == n, "one column per joint");
     let v = |c: usize| Vector3::new(jt[(0, c)], jt[(1, c)], jt[(2, c)]);
     let axis = |c: usize| Vector3::new(jacobian[(3, c)], jacobian[(4, c)], jacobian[(5, c)]);
     let lin = |c: usize| Vector3::new(g[(0, c)], g[(1, c)], g[(2, c)]);

@@ -150,7 +150,7 @@ pub fn rotation_angle(r: &Matrix3<f64>) -> f64 {
 /// The angle between two directions (rad, in [0, π]); atan2 form, accurate for tiny angles
 /// where acos of a dot product loses half the digits.
 pub fn angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
-    a.cross(b).norm().atan2(a.dot(b))
+    super::angles::angle_from(a.cross(b).norm(), a.dot(b))
 }
 
 #[cfg(test)]

@@ -69,12 +69,20 @@ impl SingularityMeasures {
 impl ArmGeometry {
     /// The measures at joint values `q` (six of them).
     pub fn singularity(&self, q: &[f64]) -> SingularityMeasures {
-        let theta = |i: usize| q[i] + self.offsets[i];
-        let (t2, t3) = (theta(1), theta(2));
+        let trig = |i: usize| (q[i] + self.offsets[i]).sin_cos();
+        self.singularity_from_trig(&[trig(0), trig(1), trig(2), trig(3), trig(4), trig(5)])
+    }
+
+    /// The measures from (sin θ_i, cos θ_i) of the six joint angles θ_i = q_i + offset_i, as
+    /// [`Robot::pose_jacobian_trig_into`](crate::kinematics::Robot::pose_jacobian_trig_into)
+    /// leaves them.
+    pub fn singularity_from_trig(&self, trig: &[(f64, f64)]) -> SingularityMeasures {
+        let ((s2, c2), (s3, c3), (s5, _)) = (trig[1], trig[2], trig[4]);
         SingularityMeasures {
-            elbow: t3.cos().abs(),
-            shoulder: (self.a2 * t2.cos() + self.d4 * (t2 + t3).sin()).abs(),
-            wrist: theta(4).sin().abs(),
+            elbow: c3.abs(),
+            // sin(θ2 + θ3) = s2 c3 + c2 s3.
+            shoulder: (self.a2 * c2 + self.d4 * (s2 * c3 + c2 * s3)).abs(),
+            wrist: s5.abs(),
         }
     }
 }

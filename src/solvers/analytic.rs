@@ -25,6 +25,7 @@ pub fn run(
     let mut previous: Option<[f64; 6]> = None;
     let mut jacobian = nalgebra::Matrix6xX::zeros(6);
     let mut jt = nalgebra::Matrix5xX::zeros(6);
+    let mut trig = [(0.0, 1.0); 6];
     for (i, target) in path.poses.iter().enumerate() {
         // Unverified here: the pose computed below for the metrics is the FK verification, and
         // its position and beam errors are what the result reports.
@@ -67,10 +68,11 @@ pub fn run(
                 notes.push(Note { index: i, code: "joint_jump", message });
             }
         }
-        let reached = robot.pose_and_jacobian_into(&q, &mut jacobian);
+        let reached = robot.pose_jacobian_trig_into(&q, &mut jacobian, &mut trig);
         path.beams[i].task_jacobian_into(&jacobian, &mut jt);
         let manipulability = task_manipulability(&jt);
-        let m = per_step.record(target, &path.beams[i], &q, &reached, manipulability, Some(geometry));
+        let singularity = Some(geometry.singularity_from_trig(&trig));
+        let m = per_step.record(target, &path.beams[i], &reached, manipulability, singularity);
         joints.push(&q);
         control.step(&StepReport::new(Method::Analytic, i, &q, &m))?;
         previous = Some(q);

@@ -179,7 +179,8 @@ pub(crate) fn track(
             null_velocity *= *k0;
             has_null_velocity = true;
         }
-        let m = per_step.record(target, beam, q.as_slice(), &state.reached, state.manipulability, problem.geometry);
+        let singularity = problem.geometry.map(|g| g.singularity_from_trig(state.trig()));
+        let m = per_step.record(target, beam, &state.reached, state.manipulability, singularity);
         joints.push(q.as_slice());
         control.step(&StepReport {
             manipulability_baseline: baseline.and_then(|b| b.get(i).copied()),

@@ -4,6 +4,7 @@
 
 use nalgebra::{DVector, Matrix5, Matrix5xX, Matrix6xX, Vector3, Vector5};
 
+use crate::kinematics::angles::{SMALL_ANGLE_RATIO, atan_over_t};
 use crate::kinematics::linalg::{Ldlt5, gram5, project_null, project_null_1d};
 use crate::kinematics::{BeamTask, Pose, Robot};
 
@@ -25,18 +26,11 @@ pub fn task_error(desired: &Pose, beam: &BeamTask, reached: &Pose) -> Vector5<f6
     beam.project(&(desired.translation - reached.translation), &rotation)
 }
 
-/// atan2(s, c)/s: the rotation angle between two unit vectors per unit of the sine, s > 0.
-/// Along a converged path the angle is ~1e-16 rad, and atan2 was a tenth of the closed loop's
-/// time; below t = s/c = 1e-3 the series atan(t)/t = 1 − t²/3 + t⁴/5 − t⁶/7 is exact to
-/// t⁸/9 < 1.2e-25.
+/// atan2(s, c)/s: the rotation angle between two unit vectors per unit of the sine, s > 0 (by
+/// the series of [`atan_over_t`] for small angles, as [`angle_from`](crate::kinematics::angles::angle_from)).
 #[inline]
 fn angle_over_sine(s: f64, c: f64) -> f64 {
-    if c > 0.0 && s < 1e-3 * c {
-        let t2 = (s / c) * (s / c);
-        (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 / 7.0))) / c
-    } else {
-        s.atan2(c) / s
-    }
+    if c > 0.0 && s < SMALL_ANGLE_RATIO * c { atan_over_t((s / c) * (s / c)) / c } else { s.atan2(c) / s }
 }
 
 /// The feed-forward task velocity from path pose `from` to `to` over `dt` (seed §5.2.1:
@@ -99,6 +93,8 @@ pub struct Evaluation {
     /// evaluation.
     pinv_cols: Matrix5xX<f64>,
     pinv_cols_valid: bool,
+    /// (sin θ_i, cos θ_i) of the joint angles at q.
+    trig: Vec<(f64, f64)>,
 }
 
 impl Evaluation {
@@ -114,12 +110,13 @@ impl Evaluation {
             chol: None,
             pinv_cols: Matrix5xX::zeros(n),
             pinv_cols_valid: false,
+            trig: vec![(0.0, 1.0); n],
         }
     }
 
     /// Evaluates at `q` for the task `beam` with `damping`.
     pub fn update(&mut self, robot: &Robot, q: &[f64], beam: &BeamTask, damping: &Damping) {
-        self.reached = robot.pose_and_jacobian_into(q, &mut self.jacobian);
+        self.reached = robot.pose_jacobian_trig_into(q, &mut self.jacobian, &mut self.trig);
         beam.task_jacobian_into(&self.jacobian, &mut self.jt);
         self.factor(damping);
     }
@@ -144,6 +141,11 @@ impl Evaluation {
     /// The L D Lᵀ factor of the undamped J Jᵀ, when it exists and no damping is in use.
     pub fn undamped_factor(&self) -> Option<&Ldlt5> {
         if self.damped { None } else { self.chol.as_ref() }
+    }
+
+    /// (sin θ_i, cos θ_i) of the joint angles θ_i = q_i + offset_i of the last update.
+    pub fn trig(&self) -> &[(f64, f64)] {
+        &self.trig
     }
 
     /// Whether J⁺ can be applied.

@@ -6,7 +6,8 @@
 //! metrics cost no extra kinematics on the hot path.
 
 use crate::kinematics::pose::angle_between;
-use crate::kinematics::{ArmGeometry, BeamTask, Pose};
+use crate::kinematics::singularity::SingularityMeasures;
+use crate::kinematics::{BeamTask, Pose};
 
 /// min, max, mean and root-mean-square of a series.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -89,16 +90,16 @@ impl PerStep {
         }
     }
 
-    /// Records one point: `reached` is the tool pose at `q` and `manipulability` its task
-    /// manipulability (the solvers have both at hand).
+    /// Records one point: `reached` is the tool pose of the point's joints, `manipulability`
+    /// their task manipulability and `singularity` their measures when the arm has them (the
+    /// solvers have all three at hand).
     pub fn record(
         &mut self,
         desired: &Pose,
         beam: &BeamTask,
-        q: &[f64],
         reached: &Pose,
         manipulability: f64,
-        geometry: Option<&ArmGeometry>,
+        singularity: Option<SingularityMeasures>,
     ) -> PointMetrics {
         let m = PointMetrics {
             position_error: (desired.translation - reached.translation).norm(),
@@ -108,8 +109,7 @@ impl PerStep {
         self.position_error.push(m.position_error);
         self.orientation_error.push(m.orientation_error);
         self.manipulability.push(m.manipulability);
-        if let (Some(s), Some(g)) = (self.singularity.as_mut(), geometry) {
-            let measures = g.singularity(q);
+        if let (Some(s), Some(measures)) = (self.singularity.as_mut(), singularity) {
             s.elbow.push(measures.elbow);
             s.shoulder.push(measures.shoulder);
             s.wrist.push(measures.wrist);

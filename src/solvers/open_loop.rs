@@ -36,14 +36,8 @@ pub fn run(problem: &Problem, q0: &[f64], control: &mut Control) -> Result<Run, 
             }
             state.update(robot, q.as_slice(), &path.beams[i], &exact);
         }
-        let m = per_step.record(
-            &path.poses[i],
-            &path.beams[i],
-            q.as_slice(),
-            &state.reached,
-            state.manipulability,
-            problem.geometry,
-        );
+        let singularity = problem.geometry.map(|g| g.singularity_from_trig(state.trig()));
+        let m = per_step.record(&path.poses[i], &path.beams[i], &state.reached, state.manipulability, singularity);
         joints.push(q.as_slice());
         control.step(&StepReport::new(Method::OpenLoop, i, q.as_slice(), &m))?;
     }
