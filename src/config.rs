@@ -20,7 +20,7 @@ pub struct Config {
     /// stretch every request's latency.
     pub solve_threads: usize,
     /// Wall-clock budget of one solve from its admission (waiting for a solve thread
-    /// included); the solver stops at the next point past it (503).
+    /// included); the solver stops within 16 points past it (503).
     pub solve_timeout: Duration,
     /// Origins allowed to call the API from a browser page on another origin. Empty: no CORS
     /// headers at all, so only same-origin pages (the bundled viewer) can use the API.

@@ -300,6 +300,12 @@ fn a_robot_without_closed_form_uses_the_differential_methods() {
     let (p, o) = fk_errors(&spec.robot, &out, Method::ClosedLoop);
     assert!(p <= 1e-9 && o <= 1e-9, "{p:e} {o:e}");
     assert!(out.result(Method::ClosedLoop).unwrap().per_step.singularity.is_none());
+    // Its null space is two-dimensional (the Householder basis, not the six-joint null vector),
+    // and both redundant joints turn the tool about the beam: the objective cannot act.
+    let (p, o) = fk_errors(&spec.robot, &out, Method::Nullspace);
+    assert!(p <= 1e-9 && o <= 1e-9, "{p:e} {o:e}");
+    let report = out.result(Method::Nullspace).unwrap().nullspace.clone().unwrap();
+    assert!(!report.active && report.projected_gradient_stats.max <= 1e-9, "{report:?}");
     // Asking for the closed form explicitly is an error naming `methods`.
     spec.methods = vec![Method::Analytic];
     spec.methods_explicit = true;
