@@ -8,6 +8,7 @@ use utoipa::ToSchema;
 use super::json::opt_object;
 use super::problem::ApiError;
 use super::request::{ElbowName, Matrix4, Robot, ShoulderName, WristName, pose_from_wire, robot_or_default};
+use super::schema::TransformRow;
 use crate::error::FieldError;
 use crate::kinematics::manipulability::{full_manipulability, task_manipulability};
 use crate::kinematics::{self as kin, ArmGeometry, BeamTask};
@@ -27,10 +28,12 @@ pub struct FkRequest {
     #[serde(default, deserialize_with = "opt_object")]
     pub robot: Option<Robot>,
     /// Joint values, rad, one per joint.
+    #[schema(min_items = 1, max_items = 32)]
     pub q: Vec<f64>,
     /// Beam direction for the task manipulability, [x, y, z] in the world (normalised here).
     /// Omitted: straight down, [0, 0, −1].
     #[serde(default)]
+    #[schema(value_type = Option<super::schema::Vector3>)]
     pub beam: Option<[f64; 3]>,
 }
 
@@ -38,14 +41,14 @@ pub struct FkRequest {
 #[derive(Clone, Debug, Serialize, ToSchema)]
 pub struct FkResponse {
     /// The tool pose in the world, 4×4 row-major, mm.
-    #[schema(value_type = Vec<Vec<f64>>)]
+    #[schema(value_type = Vec<TransformRow>, min_items = 4, max_items = 4)]
     pub pose: Matrix4,
     /// Geometric Jacobian in the world frame: 6 rows (vx vy vz ωx ωy ωz) of one column per
     /// joint, mm/rad and 1.
     pub jacobian: Vec<Vec<f64>>,
     /// Every frame in the world, 4×4 row-major: frame 0 (the base), the frame after each
     /// joint, then the tool frame (joints + 2 poses).
-    #[schema(value_type = Vec<Vec<Vec<f64>>>)]
+    #[schema(value_type = Vec<Vec<TransformRow>>)]
     pub frames: Vec<Matrix4>,
     /// Manipulability of the full and of the 5-row task Jacobian.
     pub manipulability: ManipulabilityEntry,
@@ -83,7 +86,7 @@ pub struct IkRequest {
     #[serde(default, deserialize_with = "opt_object")]
     pub robot: Option<Robot>,
     /// The tool pose in the world, 4×4 row-major, mm.
-    #[schema(value_type = Vec<Vec<f64>>)]
+    #[schema(value_type = Vec<TransformRow>, min_items = 4, max_items = 4)]
     pub pose: Matrix4,
 }
 

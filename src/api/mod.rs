@@ -17,6 +17,7 @@ pub mod problem;
 pub mod request;
 pub mod response;
 pub mod routes;
+pub mod schema;
 pub mod ws;
 
 use std::sync::Arc;

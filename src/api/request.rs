@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::json::{opt_object, opt_objects};
+use super::schema::{JointLimitPair, TransformRow, Vertex};
 use crate::error::FieldError;
 use crate::kinematics::pose::PoseError;
 use crate::kinematics::{self as kin, DhLink, JointLimit, Pose};
@@ -36,6 +37,7 @@ pub struct SolveRequest {
     /// Omitted: all four, and the closed form is skipped with a warning for arms outside its
     /// family; named explicitly, an unavailable closed form is an error.
     #[serde(default)]
+    #[schema(min_items = 1)]
     pub methods: Option<Vec<MethodName>>,
     /// Closed-form branch, also the start configuration of the differential methods.
     #[serde(default, deserialize_with = "opt_object")]
@@ -52,7 +54,7 @@ pub struct SolveRequest {
     /// Start configuration of the differential methods for arms without a closed form (rad,
     /// one per joint). `null`: the closed form in `configuration`, or Newton from a few starts.
     #[serde(default)]
-    #[schema(example = json!([0.0, 0.5, 1.0, 0.0, -0.5, 0.0]))]
+    #[schema(example = json!([0.0, 0.5, 1.0, 0.0, -0.5, 0.0]), min_items = 1, max_items = 32)]
     pub initial_q: Option<Vec<f64>>,
 }
 
@@ -64,19 +66,20 @@ pub struct Robot {
     /// table. Any number of joints (1–32) for FK, the Jacobian and the differential methods;
     /// the closed form needs the seed's family.
     #[serde(default, deserialize_with = "opt_objects")]
+    #[schema(min_items = 1, max_items = 32)]
     pub dh: Option<Vec<DhRow>>,
     /// Pose of frame 0 in the world. Omitted: identity.
     #[serde(default)]
-    #[schema(value_type = Option<Vec<Vec<f64>>>, example = json!([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]))]
+    #[schema(value_type = Option<Vec<TransformRow>>, min_items = 4, max_items = 4, example = json!([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]))]
     pub base: Option<Matrix4>,
     /// Pose of the tool (beam) frame in the last link frame; the beam is its z axis.
     /// Omitted: identity. A laser nozzle 30 mm along x6: `[[1,0,0,30],[0,1,0,0],[0,0,1,0],[0,0,0,1]]`.
     #[serde(default)]
-    #[schema(value_type = Option<Vec<Vec<f64>>>, example = json!([[1, 0, 0, 30], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]))]
+    #[schema(value_type = Option<Vec<TransformRow>>, min_items = 4, max_items = 4, example = json!([[1, 0, 0, 30], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]))]
     pub tool: Option<Matrix4>,
     /// `[lower, upper]` per joint, rad. Omitted: ±π on every joint.
     #[serde(default)]
-    #[schema(value_type = Option<Vec<Vec<f64>>>)]
+    #[schema(value_type = Option<Vec<JointLimitPair>>, min_items = 1, max_items = 32)]
     pub joint_limits: Option<Vec<[f64; 2]>>,
 }
 
@@ -104,7 +107,7 @@ pub struct Task {
     /// Vertices [x, y] in mm, in order, the closing edge implied: a simple polygon of either
     /// winding, convex or not, at least 3 vertices.
     #[serde(default)]
-    #[schema(value_type = Option<Vec<Vec<f64>>>, example = json!([[100, 50], [160, 50], [160, -50], [100, -50]]))]
+    #[schema(value_type = Option<Vec<Vertex>>, min_items = 3, example = json!([[100, 50], [160, 50], [160, -50], [100, -50]]))]
     pub polygon: Option<Vec<[f64; 2]>>,
     /// Height of the cutting plane, mm. Default −50.
     #[serde(default)]

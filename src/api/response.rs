@@ -40,7 +40,7 @@ pub struct Trajectory {
     /// Time stamps i·dt, s.
     pub time: Vec<f64>,
     /// Desired tool positions [x, y, z], mm (the beam points straight down throughout).
-    #[schema(value_type = Vec<Vec<f64>>)]
+    #[schema(value_type = Vec<super::schema::Vector3>)]
     pub positions: Vec<[f64; 3]>,
     /// The segments in order: descent, one per polygon edge, ascent. A corner appears twice
     /// (last point of one segment, first of the next), as in the seed's `ctraj` concatenation.
@@ -124,7 +124,8 @@ pub struct MethodResultEntry {
     /// Joint values per point, rad: `points` rows of one value per joint.
     #[schema(value_type = Vec<Vec<f64>>)]
     pub joints: JointRows,
-    /// Solver time, µs (excluding progress reporting).
+    /// Solver time, µs: the method alone (not the path, the reach check or the statistics; over
+    /// the WebSocket, not the time spent streaming its steps).
     #[schema(example = 180.5)]
     pub elapsed_us: f64,
     /// Summary of the per-point series.
