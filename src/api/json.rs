@@ -51,12 +51,8 @@ pub struct BodyLimit(pub usize);
 /// shape is 422.
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let mut de = serde_json::Deserializer::from_slice(bytes);
-    let Object(value) = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        let path = if path == "." { String::new() } else { path };
-        classify(path, e.into_inner())
-    })?;
-    de.end().map_err(|e| classify(String::new(), e))?;
+    let Object(value) = serde_path_to_error::deserialize(&mut de).map_err(path_error)?;
+    de.end().map_err(|e| classify(Vec::new(), e))?;
     Ok(value)
 }
 
@@ -68,19 +64,13 @@ pub fn parse_json_taking<T: DeserializeOwned>(
     take: &[&str],
 ) -> Result<(T, serde_json::Map<String, serde_json::Value>), ApiError> {
     let mut de = serde_json::Deserializer::from_slice(bytes);
-    let value: serde_json::Value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        classify(if path == "." { String::new() } else { path }, e.into_inner())
-    })?;
-    de.end().map_err(|e| classify(String::new(), e))?;
+    let value: serde_json::Value = serde_path_to_error::deserialize(&mut de).map_err(path_error)?;
+    de.end().map_err(|e| classify(Vec::new(), e))?;
     let serde_json::Value::Object(mut map) = value else {
         return Err(ApiError::schema(String::new(), "expected a JSON object".into()));
     };
     let taken = take.iter().filter_map(|k| map.remove_entry(*k)).collect();
-    let Object(parsed) = serde_path_to_error::deserialize(serde_json::Value::Object(map)).map_err(|e| {
-        let path = e.path().to_string();
-        classify(if path == "." { String::new() } else { path }, e.into_inner())
-    })?;
+    let Object(parsed) = serde_path_to_error::deserialize(serde_json::Value::Object(map)).map_err(path_error)?;
     Ok((parsed, taken))
 }
 
@@ -154,21 +144,68 @@ fn field_name(rest: &str) -> &str {
         .map_or_else(|| rest.strip_suffix('`').unwrap_or(rest), |i| &rest[..i])
 }
 
-fn classify(path: String, e: serde_json::Error) -> ApiError {
-    let message = e.to_string();
-    // serde_path_to_error writes `?` for a position it could not name (a key cut off by a
-    // syntax error): drop those segments, the path then names the enclosing field.
-    let mut path = path.split('.').filter(|seg| *seg != "?").collect::<Vec<_>>().join(".");
-    // serde names a missing or unknown field in the message, at the path of its parent object
-    // (or already at the field itself: compare whole segments, a key may contain dots).
-    for prefix in ["unknown field `", "missing field `"] {
-        if let Some(name) = message.strip_prefix(prefix).map(field_name) {
-            let named = path == name || path.ends_with(&format!(".{name}"));
-            if !named {
-                path = if path.is_empty() { name.to_string() } else { format!("{path}.{name}") };
+/// One step of an error path: an object key or an array index.
+#[derive(Clone, Debug, PartialEq)]
+enum Step {
+    Key(String),
+    Index(usize),
+}
+
+/// The path as the problem document gives it: `robot.dh[1].alpha`. Keys made of letters,
+/// digits and `_` (every field name of the API) are written after a `.`; any other key — one the
+/// client sent, with a `.`, a `[`, a space, or empty — as a JSON string in brackets,
+/// `task["a.b"]`, so that a path always names one place.
+fn render(steps: &[Step]) -> String {
+    let mut out = String::new();
+    for step in steps {
+        match step {
+            Step::Index(i) => out.push_str(&format!("[{i}]")),
+            Step::Key(k) if !k.is_empty() && k.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_') => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(k);
+            }
+            Step::Key(k) => {
+                out.push('[');
+                out.push_str(&serde_json::to_string(k).unwrap_or_default());
+                out.push(']');
             }
         }
     }
+    out
+}
+
+fn path_error(e: serde_path_to_error::Error<serde_json::Error>) -> ApiError {
+    use serde_path_to_error::Segment;
+    // serde_path_to_error marks a position it could not name (a key cut off by a syntax error)
+    // as unknown: drop those, the path then names the enclosing field.
+    let steps = e
+        .path()
+        .iter()
+        .filter_map(|s| match s {
+            Segment::Seq { index } => Some(Step::Index(*index)),
+            Segment::Map { key } => Some(Step::Key(key.clone())),
+            Segment::Enum { variant } => Some(Step::Key(variant.clone())),
+            Segment::Unknown => None,
+        })
+        .collect();
+    classify(steps, e.into_inner())
+}
+
+fn classify(mut steps: Vec<Step>, e: serde_json::Error) -> ApiError {
+    let message = e.to_string();
+    // serde names a missing or unknown field in the message, at the path of its parent object
+    // (or already at the field itself).
+    for prefix in ["unknown field `", "missing field `"] {
+        if let Some(name) = message.strip_prefix(prefix).map(field_name) {
+            let key = Step::Key(name.to_string());
+            if steps.last() != Some(&key) {
+                steps.push(key);
+            }
+        }
+    }
+    let path = render(&steps);
     match e.classify() {
         // A number beyond f64 (1e400) is a syntax error to serde_json, but a value error to
         // the client: the JSON is fine, the number is not.
@@ -222,6 +259,16 @@ mod tests {
         assert_eq!(err(r#"[1]"#), (422, "".into()));
         assert_eq!(err(r#"[]"#), (422, "".into()));
         assert_eq!(err(r#"{"inner": [1]}"#), (422, "inner".into()));
+    }
+
+    #[test]
+    fn keys_that_are_not_plain_names_are_bracketed() {
+        assert_eq!(err(r#"{"a.b": 1}"#), (422, r#"["a.b"]"#.into()));
+        assert_eq!(err(r#"{"inner": {"a.b": 1}}"#), (422, r#"inner["a.b"]"#.into()));
+        assert_eq!(err(r#"{"inner": {"": 1}}"#), (422, r#"inner[""]"#.into()));
+        assert_eq!(err(r#"{"inner": {"x[0]": 1}}"#), (422, r#"inner["x[0]"]"#.into()));
+        assert_eq!(err(r#"{"inner": {"say \"hi\"": 1}}"#), (422, r#"inner["say \"hi\""]"#.into()));
+        assert_eq!(render(&[Step::Key("list".into()), Step::Index(2), Step::Key("x_1".into())]), "list[2].x_1");
     }
 
     #[test]

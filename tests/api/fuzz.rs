@@ -113,9 +113,9 @@ fn string_literals(body: &[u8]) -> BTreeSet<String> {
     out
 }
 
-/// Whether `path` (`task.polygon[2][0]`, `robot.dh[1].alpha`, `q`) is made of known field
-/// names, keys the client sent (which may contain dots) and indices only. `None` when it is;
-/// the part that names nothing otherwise.
+/// Whether `path` (`task.polygon[2][0]`, `robot.dh[1].alpha`, `q`, `task["a.b"]`) is made of
+/// known field names, keys the client sent (plain after a `.`, any other as a JSON string in
+/// brackets) and indices only. `None` when it is; the part that names nothing otherwise.
 fn bad_path_part(path: &str, sent_keys: &BTreeSet<String>) -> Option<String> {
     fn parse(rest: &str, first: bool, sent: &BTreeSet<String>) -> Result<(), String> {
         if rest.is_empty() {
@@ -129,21 +129,28 @@ fn bad_path_part(path: &str, sent_keys: &BTreeSet<String>) -> Option<String> {
         {
             return Ok(());
         }
-        // A name: first, or after a `.` (a key of the client's may itself start with `[`).
-        let r = if first { rest } else { rest.strip_prefix('.').ok_or_else(|| rest.to_string())? };
-        // The longest name first: a key of the client's may itself contain `.` or `[`.
-        let mut names: Vec<&str> = VOCABULARY.fields.iter().chain(sent).map(String::as_str).collect();
-        names.sort_by_key(|n| std::cmp::Reverse(n.len()));
-        for name in names {
-            if let Some(after) = r.strip_prefix(name)
-                && !name.is_empty()
-                && (after.is_empty() || after.starts_with(['.', '[']))
-                && parse(after, false, sent).is_ok()
+        // A key that is not a plain name: a JSON string in brackets, `["a.b"]`, one the client sent.
+        if let Some(r) = rest.strip_prefix('[')
+            && r.starts_with('"')
+        {
+            let mut strings = serde_json::Deserializer::from_str(r).into_iter::<String>();
+            if let Some(Ok(key)) = strings.next()
+                && let Some(after) = r[strings.byte_offset()..].strip_prefix(']')
+                && sent.contains(&key)
             {
-                return Ok(());
+                return parse(after, false, sent);
             }
+            return Err(rest.to_string());
         }
-        Err(r.split(['.', '[']).next().unwrap_or(r).to_string())
+        // A plain name: first, or after a `.`.
+        let r = if first { rest } else { rest.strip_prefix('.').ok_or_else(|| rest.to_string())? };
+        let end = r.find(['.', '[']).unwrap_or(r.len());
+        let name = &r[..end];
+        let plain = !name.is_empty() && name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_');
+        if plain && (VOCABULARY.fields.contains(name) || sent.contains(name)) {
+            return parse(&r[end..], false, sent);
+        }
+        Err(name.to_string())
     }
     parse(path, true, sent_keys).err()
 }
@@ -909,11 +916,17 @@ async fn syntax_error_paths_have_no_question_mark() {
 }
 
 /// Finding 2: an unknown field whose name contains a `.` was named twice
-/// (`{"task": {"a.b": 1}}` gave `task.a.b.a.b`).
+/// (`{"task": {"a.b": 1}}` gave `task.a.b.a.b`); then once but ambiguously (`task.a.b`, as if
+/// `b` were inside `a`). Keys that are not plain names are now bracketed JSON strings.
 #[tokio::test]
 async fn dotted_unknown_key_is_named_once() {
     let app = spawn_app().await;
-    for (body, want) in [(r#"{"a.b": 1}"#, "a.b"), (r#"{"task": {"a.b": 1}}"#, "task.a.b")] {
+    for (body, want) in [
+        (r#"{"a.b": 1}"#, r#"["a.b"]"#),
+        (r#"{"task": {"a.b": 1}}"#, r#"task["a.b"]"#),
+        (r#"{"task": {"": 1}}"#, r#"task[""]"#),
+        (r#"{"task": {"polygon[0]": 1}}"#, r#"task["polygon[0]"]"#),
+    ] {
         let r = app.post_raw("/solve", body).await;
         assert_eq!(r.status, 422, "{body}: {}", r.head());
         assert_eq!(r.body["errors"][0]["path"], want, "{body}: {}", r.head());
@@ -926,7 +939,7 @@ async fn dotted_unknown_key_is_named_once() {
 #[tokio::test]
 async fn unknown_key_with_a_backtick_is_named_as_sent() {
     let app = spawn_app().await;
-    for (body, want) in [(r#"{"`": null}"#, "`"), (r#"{"task": {"a`b": 1}}"#, "task.a`b")] {
+    for (body, want) in [(r#"{"`": null}"#, r#"["`"]"#), (r#"{"task": {"a`b": 1}}"#, r#"task["a`b"]"#)] {
         let r = app.post_raw("/solve", body).await;
         assert_eq!(r.status, 422, "{body}: {}", r.head());
         assert_eq!(r.body["errors"][0]["path"], want, "{body}: {}", r.head());
