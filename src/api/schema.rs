@@ -13,46 +13,43 @@ fn numbers(n: usize, description: &str) -> RefOr<Schema> {
     ArrayBuilder::new().items(number).min_items(Some(n)).max_items(Some(n)).description(Some(description)).into()
 }
 
-/// One row of a 4×4 homogeneous transform: four numbers.
-pub struct TransformRow;
+/// A schema-only type: an array of exactly `$n` numbers.
+macro_rules! fixed_numbers {
+    ($(#[$doc:meta])* $name:ident, $n:expr, $description:expr) => {
+        $(#[$doc])*
+        pub struct $name;
 
-impl PartialSchema for TransformRow {
-    fn schema() -> RefOr<Schema> {
-        numbers(4, "One row of a 4×4 homogeneous transform (row-major; translation in mm).")
-    }
+        impl PartialSchema for $name {
+            fn schema() -> RefOr<Schema> {
+                numbers($n, $description)
+            }
+        }
+
+        impl ToSchema for $name {}
+    };
 }
 
-impl ToSchema for TransformRow {}
-
-/// `[lower, upper]` of one joint, rad.
-pub struct JointLimitPair;
-
-impl PartialSchema for JointLimitPair {
-    fn schema() -> RefOr<Schema> {
-        numbers(2, "`[lower, upper]` of one joint, rad, lower ≤ upper.")
-    }
-}
-
-impl ToSchema for JointLimitPair {}
-
-/// A polygon vertex `[x, y]`, mm.
-pub struct Vertex;
-
-impl PartialSchema for Vertex {
-    fn schema() -> RefOr<Schema> {
-        numbers(2, "A vertex `[x, y]`, mm.")
-    }
-}
-
-impl ToSchema for Vertex {}
-
-/// A direction or position `[x, y, z]`.
-pub struct Vector3;
-
-impl PartialSchema for Vector3 {
-    fn schema() -> RefOr<Schema> {
-        numbers(3, "`[x, y, z]`.")
-    }
-}
-
-impl ToSchema for Vector3 {}
+fixed_numbers!(
+    /// One row of a 4×4 homogeneous transform: four numbers.
+    TransformRow,
+    4,
+    "One row of a 4×4 homogeneous transform (row-major; translation in mm)."
+);
+fixed_numbers!(
+    /// `[lower, upper]` of one joint, rad.
+    JointLimitPair,
+    2,
+    "`[lower, upper]` of one joint, rad, lower ≤ upper."
+);
+fixed_numbers!(
+    /// A polygon vertex `[x, y]`, mm.
+    Vertex,
+    2,
+    "A vertex `[x, y]`, mm."
+);
+fixed_numbers!(
+    /// A direction or position `[x, y, z]`.
+    Vector3,
+    3,
+    "`[x, y, z]`."
+);
