@@ -13,6 +13,9 @@ use laserkin::solvers::{Flow, Method};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
+mod support;
+use support::star;
+
 fn finite(xs: &[f64]) -> bool {
     xs.iter().all(|x| x.is_finite())
 }
@@ -67,22 +70,7 @@ fn polygon() -> impl Strategy<Value = Vec<[f64; 2]>> {
     prop_oneof![
         // Star-shaped around a centre in reach: simple, convex or not, either winding.
         6 => (110.0f64..150.0, -40.0f64..40.0, prop::collection::vec((0.0f64..0.5, 5.0f64..40.0), 3..9), any::<bool>())
-            .prop_map(|(cx, cy, spokes, clockwise)| {
-                // Spoke k at angle (k + jitter)/n: distinct, increasing angles.
-                let n = spokes.len() as f64;
-                let mut v: Vec<[f64; 2]> = spokes
-                    .iter()
-                    .enumerate()
-                    .map(|(k, (jitter, r))| {
-                        let a = (k as f64 + jitter) / n * std::f64::consts::TAU;
-                        [cx + r * a.cos(), cy + r * a.sin()]
-                    })
-                    .collect();
-                if clockwise {
-                    v.reverse();
-                }
-                v
-            }),
+            .prop_map(|(cx, cy, spokes, clockwise)| star(cx, cy, &spokes, 1.0, clockwise)),
         2 => prop::collection::vec((number(), number()).prop_map(|(x, y)| [x, y]), 0..6),
         1 => Just(vec![[100.0, 0.0], [110.0, 0.0], [120.0, 0.0]]),
         1 => Just(vec![[100.0, 0.0], [100.0, 0.0], [120.0, 10.0]]),

@@ -278,21 +278,7 @@ fn any_json() -> BoxedStrategy<Value> {
 // ----------------------------------------------------------------------------------------------
 // Well-typed requests with extreme values.
 
-fn star(cx: f64, cy: f64, spokes: &[(f64, f64)], scale: f64, clockwise: bool) -> Vec<[f64; 2]> {
-    let n = spokes.len() as f64;
-    let mut v: Vec<[f64; 2]> = spokes
-        .iter()
-        .enumerate()
-        .map(|(k, (jitter, r))| {
-            let a = (k as f64 + jitter) / n * std::f64::consts::TAU;
-            [cx + scale * r * a.cos(), cy + scale * r * a.sin()]
-        })
-        .collect();
-    if clockwise {
-        v.reverse();
-    }
-    v
-}
+use crate::support::star;
 
 fn circle(n: usize, r: f64) -> Vec<[f64; 2]> {
     (0..n)

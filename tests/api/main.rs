@@ -10,4 +10,6 @@ mod limits;
 mod openapi;
 mod shutdown;
 mod solve;
+#[path = "../support/mod.rs"]
+mod support;
 mod ws;
