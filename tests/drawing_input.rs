@@ -131,9 +131,21 @@ fn dxf_errors_name_the_entity_or_line() {
     // Truncated in the middle of an entity.
     let full = dxf(&circle("2A", "0", 0.0, 0.0, 5.0));
     let entity = full.find("CIRCLE").unwrap();
-    for cut in [10, entity + 3, entity + 20, entity + 30] {
+    let m = err(DrawingFormat::Dxf, &full[..10]);
+    assert!(m.contains("expected 0/SECTION at line/offset 1"), "{m}");
+    // Cut inside the CIRCLE's type name: the ENTITIES section is named; cut later: the CIRCLE too,
+    // by the line of its code 0 (the last complete line is the last one ending in a newline).
+    let circle_line = full[..entity].lines().count();
+    let section_line = full[..full.find("ENTITIES").unwrap()].lines().count() - 2;
+    let m = err(DrawingFormat::Dxf, &full[..entity + 3]);
+    let expected = format!("ends at line {circle_line}, in the ENTITIES section that starts at line {section_line}");
+    assert!(m.contains(&expected), "{m}");
+    for cut in [entity + 20, entity + 30] {
         let m = err(DrawingFormat::Dxf, &full[..cut]);
-        assert!(!m.is_empty());
+        let last = full[..cut].matches('\n').count();
+        let expected =
+            format!("ends at line {last}, inside the CIRCLE that starts at line {circle_line} in the ENTITIES section");
+        assert!(m.contains(&expected), "cut {cut}: {m}");
     }
     // The parser tolerates a missing EOF marker: the drawing is complete without it.
     assert_eq!(read(DrawingFormat::Dxf, &full[..full.len() - 8]).unwrap().contours().len(), 1);

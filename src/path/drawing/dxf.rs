@@ -23,8 +23,10 @@ const MAX_SPLINE_DEGREE: i32 = 11;
 
 /// Reads `content` as DXF.
 pub(super) fn import(content: &str, options: &DrawingOptions) -> Result<Drawing, FieldError> {
-    let drawing = ::dxf::Drawing::load(&mut content.as_bytes())
-        .map_err(|e| content_error(format!("the DXF cannot be read: {e}")))?;
+    let drawing = ::dxf::Drawing::load(&mut content.as_bytes()).map_err(|e| match e {
+        ::dxf::DxfError::UnexpectedEndOfInput => content_error(truncated(content)),
+        e => content_error(format!("the DXF cannot be read: {e}")),
+    })?;
     let (units, assumed) = match options.units {
         Some(u) => (u, false),
         None => from_header(drawing.header.default_drawing_units)?,
@@ -53,6 +55,40 @@ pub(super) fn import(content: &str, options: &DrawingOptions) -> Result<Drawing,
         entity(&drawing, e, name, scale, options, &mut out)?;
     }
     out.finish(units, assumed)
+}
+
+/// Where a DXF that ends too early stops: its last complete line, and the entity (or section)
+/// being read, with the line its code 0 is on. The parser only says that the input ended.
+fn truncated(content: &str) -> String {
+    // A last line without its newline may be cut anywhere: only complete lines count.
+    let complete = content.rfind('\n').map_or("", |end| &content[..end]);
+    let mut lines = complete.lines().enumerate().map(|(i, l)| (i + 1, l.trim()));
+    let mut last = 0usize;
+    let (mut group, mut section) = (None::<(usize, &str)>, None::<(usize, &str)>);
+    while let Some((i, code)) = lines.next() {
+        last = i;
+        let Some((j, value)) = lines.next() else { break };
+        last = j;
+        match code {
+            "0" if value == "SECTION" => (group, section) = (None, Some((i, ""))),
+            "0" => group = Some((i, value)),
+            "2" if group.is_none() && section.is_some_and(|(_, name)| name.is_empty()) => {
+                section = section.map(|(line, _)| (line, value));
+            }
+            _ => {}
+        }
+    }
+    let inside = match (group, section) {
+        (Some((line, kind)), Some((_, name))) if !name.is_empty() => {
+            format!(", inside the {kind} that starts at line {line} in the {name} section")
+        }
+        (Some((line, kind)), _) => format!(", inside the {kind} that starts at line {line}"),
+        (None, Some((line, name))) if !name.is_empty() => format!(", in the {name} section that starts at line {line}"),
+        _ => String::new(),
+    };
+    format!(
+        "the DXF cannot be read: it ends at line {last}{inside}, before the drawing is complete (a truncated file?)"
+    )
 }
 
 /// The drawing's unit from `$INSUNITS`; unitless drawings are read as mm (and say so).
