@@ -2,77 +2,8 @@
 //! duration within 1 % of toppra's, or shorter with every limit holding (the checker asserts
 //! the limits on every case).
 
-use laserkin::timing::{CutSettings, JointRateLimits, Rest, SampleKind, Timing, TimingPath, time_optimal};
-use nalgebra::Vector3;
-use serde_json::Value;
-
-use super::{check, joint_path};
-
-/// One recorded case, ready for the time law.
-pub struct Case {
-    pub name: String,
-    pub positions: Vec<Vector3<f64>>,
-    pub joints: laserkin::solvers::JointPath,
-    pub kinds: Vec<SampleKind>,
-    pub rests: Vec<Rest>,
-    pub cut: CutSettings,
-    pub limits: JointRateLimits,
-    pub toppra_duration: f64,
-    pub toppra_speed: Vec<f64>,
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-}
-
-/// Every case of bench/toppra/fixtures.json.
-pub fn cases() -> Vec<Case> {
-    let path = format!("{}/bench/toppra/fixtures.json", env!("CARGO_MANIFEST_DIR"));
-    let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let mut out = Vec::new();
-    for (name, c) in doc["cases"].as_object().unwrap() {
-        let positions: Vec<Vector3<f64>> = c["positions"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| {
-                let p = floats(p);
-                Vector3::new(p[0], p[1], p[2])
-            })
-            .collect();
-        let rows: Vec<Vec<f64>> = c["joints"].as_array().unwrap().iter().map(floats).collect();
-        let dof = rows[0].len();
-        let kinds = c["kinds"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|k| if k == "cut" { SampleKind::Cut } else { SampleKind::Travel })
-            .collect();
-        let rests = c["rests"].as_array().unwrap().iter().map(|r| Rest::corner(r.as_u64().unwrap() as usize)).collect();
-        let f = |k: &str| c[k].as_f64().unwrap();
-        out.push(Case {
-            name: name.clone(),
-            positions,
-            joints: joint_path(dof, rows),
-            kinds,
-            rests,
-            cut: CutSettings::new(f("feed"), f("travel_speed"), f("tool_acceleration"), 0.0).unwrap(),
-            limits: JointRateLimits::new(dof, floats(&c["velocity_limits"]), floats(&c["acceleration_limits"]))
-                .unwrap(),
-            toppra_duration: c["toppra"]["duration"].as_f64().unwrap(),
-            toppra_speed: floats(&c["toppra"]["speed"]),
-        });
-    }
-    out
-}
-
-impl Case {
-    /// The time law on this case.
-    pub fn time(&self) -> Timing {
-        let path = TimingPath::new(&self.positions, &self.joints, &self.kinds, &self.rests).unwrap();
-        time_optimal(&path, &self.cut, &self.limits).unwrap()
-    }
-}
+use super::check;
+use super::toppra::{Case, cases};
 
 /// The largest finite-difference ratios of toppra's own samples (times from its speeds), for
 /// the record: its constraints hold at its grid points on its spline, not between samples.

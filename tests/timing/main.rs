@@ -7,6 +7,8 @@ mod brute;
 mod check;
 mod fixtures;
 mod properties;
+#[path = "../support/toppra.rs"]
+mod toppra;
 
 use laserkin::kinematics::{Configuration, InverseKinematics, Robot};
 use laserkin::path::{CuttingPath, PointsPerSide, SegmentKind};
