@@ -83,47 +83,59 @@ fn round_trip(robot: &Robot, ik: &InverseKinematics, q: &[f64; 6]) -> Result<(f6
 
 #[test]
 fn every_preset_round_trips_at_2000_configurations() {
-    // The figures of the report: the worst FK error of any returned solution, per preset.
-    for preset in presets::all() {
-        let robot = preset.robot();
-        let ik = InverseKinematics::new(&robot).unwrap();
-        assert_eq!(ik.solver(), SolverKind::ClosedForm);
-        let (mut wp, mut wo, mut n, mut total, mut counted) = (0.0f64, 0.0f64, 0, 0, 0);
-        let mut counts = [0usize; 9];
-        for (k, q) in configurations(7, 2000).into_iter().enumerate() {
-            if !regular(&ik, &q) {
-                continue;
-            }
-            let (p, o) = round_trip(&robot, &ik, &q).unwrap_or_else(|e| panic!("{}: {e}", preset.id));
-            wp = wp.max(p);
-            wo = wo.max(o);
-            n += 1;
-            let sols = ik.solve_all(&robot.forward(&q)).unwrap();
-            total += sols.len();
-            counts[sols.len()] += 1;
-            // The count against brute force: Newton's method from 96 starts finds no solution
-            // the closed form missed.
-            if k % 40 == 0 {
-                let chain = ik.chain();
-                let conv = laserkin::kinematics::ik::numeric::Convergence::refinement(chain.scale());
-                let numeric = laserkin::kinematics::ik::numeric::solve_all(chain, &robot.forward(&q), &conv, 16);
-                for x in &numeric {
-                    assert!(
-                        sols.iter().any(|s| same_modulo_turns(&s.q, x, 1e-6)),
-                        "{}: {q:?}: numeric {x:?} missing",
-                        preset.id
-                    );
-                }
-                counted += 1;
+    // The figures of the report: the worst FK error of any returned solution, per preset. One
+    // thread per preset (the brute-force counts are most of the time; the presets are
+    // independent), each reporting its failure.
+    let all = presets::all();
+    std::thread::scope(|scope| {
+        let runs: Vec<_> = all.iter().map(|preset| scope.spawn(move || round_trip_preset(preset))).collect();
+        for run in runs {
+            if let Err(e) = run.join() {
+                std::panic::resume_unwind(e);
             }
         }
-        assert!(n > 1500, "{}: only {n} regular configurations", preset.id);
-        assert!(counted > 30);
-        eprintln!(
-            "{:<18} {n} configurations, {total} solutions (poses with 8/6/4/2: {}/{}/{}/{}): max position error {wp:.1e} mm, orientation {wo:.1e} rad",
-            preset.id, counts[8], counts[6], counts[4], counts[2]
-        );
+    });
+}
+
+fn round_trip_preset(preset: &presets::Preset) {
+    let robot = preset.robot();
+    let ik = InverseKinematics::new(&robot).unwrap();
+    assert_eq!(ik.solver(), SolverKind::ClosedForm);
+    let (mut wp, mut wo, mut n, mut total, mut counted) = (0.0f64, 0.0f64, 0, 0, 0);
+    let mut counts = [0usize; 9];
+    for (k, q) in configurations(7, 2000).into_iter().enumerate() {
+        if !regular(&ik, &q) {
+            continue;
+        }
+        let (p, o) = round_trip(&robot, &ik, &q).unwrap_or_else(|e| panic!("{}: {e}", preset.id));
+        wp = wp.max(p);
+        wo = wo.max(o);
+        n += 1;
+        let sols = ik.solve_all(&robot.forward(&q)).unwrap();
+        total += sols.len();
+        counts[sols.len()] += 1;
+        // The count against brute force: Newton's method from 96 starts finds no solution
+        // the closed form missed.
+        if k % 40 == 0 {
+            let chain = ik.chain();
+            let conv = laserkin::kinematics::ik::numeric::Convergence::refinement(chain.scale());
+            let numeric = laserkin::kinematics::ik::numeric::solve_all(chain, &robot.forward(&q), &conv, 16);
+            for x in &numeric {
+                assert!(
+                    sols.iter().any(|s| same_modulo_turns(&s.q, x, 1e-6)),
+                    "{}: {q:?}: numeric {x:?} missing",
+                    preset.id
+                );
+            }
+            counted += 1;
+        }
     }
+    assert!(n > 1500, "{}: only {n} regular configurations", preset.id);
+    assert!(counted > 30);
+    eprintln!(
+        "{:<18} {n} configurations, {total} solutions (poses with 8/6/4/2: {}/{}/{}/{}): max position error {wp:.1e} mm, orientation {wo:.1e} rad",
+        preset.id, counts[8], counts[6], counts[4], counts[2]
+    );
 }
 
 /// An arm of the intersecting-shoulder family: the seed's with a twisted elbow (axis 3 no
