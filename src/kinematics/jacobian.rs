@@ -46,6 +46,32 @@ impl Robot {
     /// them). The sines and cosines are taken first, all at once: they do not depend on the
     /// chain, so they overlap instead of waiting on it.
     pub fn pose_jacobian_trig_into(&self, q: &[f64], j: &mut Matrix6xX<f64>, trig: &mut [(f64, f64)]) -> Pose {
+        self.pose_jacobian_pass(q, j, None, trig)
+    }
+
+    /// [`pose_jacobian_trig_into`](Self::pose_jacobian_trig_into), also writing the task
+    /// Jacobian of `beam` into `jt` (5 × dof) in the same backward pass: the same numbers to the
+    /// bit as [`BeamTask::task_jacobian_into`] on the finished Jacobian, without reading it back.
+    pub fn pose_task_jacobian_trig_into(
+        &self,
+        q: &[f64],
+        j: &mut Matrix6xX<f64>,
+        (beam, jt): (&BeamTask, &mut Matrix5xX<f64>),
+        trig: &mut [(f64, f64)],
+    ) -> Pose {
+        assert_eq!(jt.ncols(), self.dof(), "one task Jacobian column per joint");
+        self.pose_jacobian_pass(q, j, Some((beam, jt)), trig)
+    }
+
+    /// The one pass of both: forward over the chain, then backward summing the lever arms.
+    #[inline(always)]
+    fn pose_jacobian_pass(
+        &self,
+        q: &[f64],
+        j: &mut Matrix6xX<f64>,
+        mut task: Option<(&BeamTask, &mut Matrix5xX<f64>)>,
+        trig: &mut [(f64, f64)],
+    ) -> Pose {
         assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
         assert_eq!(j.ncols(), self.dof(), "Jacobian buffer must have one column per joint");
         assert_eq!(trig.len(), self.dof(), "one sine/cosine pair per joint");
@@ -73,7 +99,14 @@ impl Robot {
         for i in (0..n).rev() {
             lever += j.fixed_view::<3, 1>(0, i);
             let z: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
-            j.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(&lever));
+            let linear = z.cross(&lever);
+            j.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
+            if let Some((beam, jt)) = task.as_mut() {
+                let to = &mut jt.as_mut_slice()[5 * i..5 * i + 5];
+                to[..3].copy_from_slice(linear.as_slice());
+                to[3] = beam.u1.dot(&z);
+                to[4] = beam.u2.dot(&z);
+            }
         }
         tool
     }
@@ -254,5 +287,32 @@ mod tests {
         }
         let v = BeamTask::vertical();
         assert_eq!((v.u1, v.u2), (Vector3::x(), Vector3::y()));
+    }
+
+    #[test]
+    fn task_jacobian_in_the_pass_is_the_two_pass_one_to_the_bit() {
+        let beams = [BeamTask::vertical(), BeamTask::new(Vector3::new(0.3, -0.9, 0.2))];
+        for preset in crate::kinematics::presets::all() {
+            let robot = preset.robot();
+            let n = robot.dof();
+            for k in 0..5 {
+                let q: Vec<f64> = (0..n).map(|i| ((i * 7 + k * 3) as f64 * 0.61).sin() * 2.5).collect();
+                for beam in &beams {
+                    let (mut j1, mut j2) = (Matrix6xX::zeros(n), Matrix6xX::zeros(n));
+                    let mut jt = Matrix5xX::zeros(n);
+                    let (mut t1, mut t2) = (vec![(0.0, 0.0); n], vec![(0.0, 0.0); n]);
+                    let p1 = robot.pose_jacobian_trig_into(&q, &mut j1, &mut t1);
+                    let p2 = robot.pose_task_jacobian_trig_into(&q, &mut j2, (beam, &mut jt), &mut t2);
+                    let bits = |m: &[f64]| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(p1, p2, "{}", preset.id);
+                    assert_eq!(bits(j1.as_slice()), bits(j2.as_slice()), "{}", preset.id);
+                    assert_eq!(t1, t2);
+                    let want = beam.task_jacobian(&j1);
+                    assert_eq!(bits(jt.as_slice()), bits(want.as_slice()), "{} {k}", preset.id);
+                    // And the task Jacobian is the one of the model: J_v and the beam's axes.
+                    assert_eq!(jt.rows(0, 3), j1.rows(0, 3));
+                }
+            }
+        }
     }
 }

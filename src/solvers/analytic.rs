@@ -26,6 +26,7 @@ pub fn run(
     let mut previous: Option<[f64; 6]> = None;
     let mut jacobian = nalgebra::Matrix6xX::zeros(6);
     let mut jt = nalgebra::Matrix5xX::zeros(6);
+    let mut trig = [(0.0, 1.0); 6];
     for (i, target) in path.poses.iter().enumerate() {
         // Unverified here: the pose computed below for the metrics is the FK verification, and
         // its position and beam errors are what the result reports.
@@ -68,8 +69,7 @@ pub fn run(
                 notes.push(Note { index: i, code: WarningCode::JointJump, message });
             }
         }
-        let reached = robot.pose_and_jacobian_into(&q, &mut jacobian);
-        path.beams[i].task_jacobian_into(&jacobian, &mut jt);
+        let reached = robot.pose_task_jacobian_trig_into(&q, &mut jacobian, (&path.beams[i], &mut jt), &mut trig);
         let manipulability = task_manipulability(&jt);
         let singularity = geometry.singularity(&reached, &jacobian);
         let m = per_step.record(target, &path.beams[i], &reached, manipulability, singularity);

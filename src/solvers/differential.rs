@@ -87,11 +87,15 @@ pub struct Evaluation {
     pub manipulability: f64,
     /// Whether damping was applied (λ > 0).
     pub damped: bool,
-    /// The factor of J Jᵀ + λ²I; `None` when it is not positive definite.
-    chol: Option<Ldlt5>,
-    /// The factor of the undamped J Jᵀ when damping is in use (for the refinement's Newton
-    /// steps, [`Self::add_newton_step`]).
+    /// The factor of the undamped J Jᵀ; `None` when it is not positive definite. It is the
+    /// factor J⁺ applies unless `regularised` is set, and serves the refinement's Newton steps
+    /// when damping is in use ([`Self::add_newton_step`]).
     undamped: Option<Ldlt5>,
+    /// Whether J⁺ applies `damped_factor` (the schedule asked for λ > 0) instead of `undamped`.
+    regularised: bool,
+    /// The factor of J Jᵀ + λ²I when `regularised`; `None` when it is not positive definite.
+    /// Kept apart from `undamped` so that the common undamped evaluation copies no factor.
+    damped_factor: Option<Ldlt5>,
     /// G = (J Jᵀ)⁻¹ J of the undamped J, once [`Self::compute_pinv_columns`] has run for this
     /// evaluation.
     pinv_cols: Matrix5xX<f64>,
@@ -126,8 +130,10 @@ struct Head {
     reached: Pose,
     manipulability: f64,
     damped: bool,
-    chol: Option<Ldlt5>,
     undamped: Option<Ldlt5>,
+    /// The damped factor when the evaluation was regularised (`Some(None)`: regularised, but
+    /// J Jᵀ + λ²I was not positive definite).
+    regularised: Option<Option<Ldlt5>>,
 }
 
 impl Evaluation {
@@ -140,8 +146,9 @@ impl Evaluation {
             jt: Matrix5xX::zeros(n),
             manipulability: 0.0,
             damped: false,
-            chol: None,
             undamped: None,
+            regularised: false,
+            damped_factor: None,
             pinv_cols: Matrix5xX::zeros(n),
             pinv_cols_valid: false,
             trig: vec![(0.0, 1.0); n],
@@ -154,8 +161,8 @@ impl Evaluation {
             reached: self.reached,
             manipulability: self.manipulability,
             damped: self.damped,
-            chol: self.chol,
             undamped: self.undamped,
+            regularised: self.regularised.then_some(self.damped_factor),
         });
         saved.values.extend_from_slice(self.jacobian.as_slice());
         saved.values.extend_from_slice(self.jt.as_slice());
@@ -175,40 +182,48 @@ impl Evaluation {
         self.reached = h.reached;
         self.manipulability = h.manipulability;
         self.damped = h.damped;
-        self.chol = h.chol;
         self.undamped = h.undamped;
+        self.regularised = h.regularised.is_some();
+        if let Some(f) = h.regularised {
+            self.damped_factor = f;
+        }
         self.pinv_cols_valid = false;
         true
     }
 
     /// Evaluates at `q` for the task `beam` with `damping`.
     pub fn update(&mut self, robot: &Robot, q: &[f64], beam: &BeamTask, damping: &Damping) {
-        self.reached = robot.pose_jacobian_trig_into(q, &mut self.jacobian, &mut self.trig);
-        beam.task_jacobian_into(&self.jacobian, &mut self.jt);
+        self.reached = robot.pose_task_jacobian_trig_into(q, &mut self.jacobian, (beam, &mut self.jt), &mut self.trig);
         self.factor(damping);
     }
 
     /// (Re)factorises J Jᵀ with `damping`: λ² = λ_max²·(1 − (w/w₀)²) below w₀.
     pub fn factor(&mut self, damping: &Damping) {
         let a = gram5(&self.jt);
-        let undamped = Ldlt5::new(&a);
-        self.manipulability = undamped.map_or(0.0, |c| c.sqrt_det());
+        self.undamped = Ldlt5::new(&a);
+        self.manipulability = self.undamped.as_ref().map_or(0.0, |c| c.sqrt_det());
         self.damped = false;
-        self.chol = undamped;
-        self.undamped = undamped;
+        self.regularised = false;
         self.pinv_cols_valid = false;
-        if (undamped.is_some() && self.manipulability >= damping.threshold) || damping.lambda_max <= 0.0 {
+        if (self.undamped.is_some() && self.manipulability >= damping.threshold) || damping.lambda_max <= 0.0 {
             return;
         }
         let ratio = if damping.threshold > 0.0 { self.manipulability / damping.threshold } else { 0.0 };
         let lambda2 = damping.lambda_max * damping.lambda_max * (1.0 - ratio * ratio).max(0.0);
-        self.chol = Ldlt5::new(&(a + Matrix5::identity() * lambda2));
-        self.damped = lambda2 > 0.0 && self.chol.is_some();
+        self.damped_factor = Ldlt5::new(&(a + Matrix5::identity() * lambda2));
+        self.regularised = true;
+        self.damped = lambda2 > 0.0 && self.damped_factor.is_some();
     }
 
     /// The L D Lᵀ factor of the undamped J Jᵀ, when it exists and no damping is in use.
     pub fn undamped_factor(&self) -> Option<&Ldlt5> {
-        if self.damped { None } else { self.chol.as_ref() }
+        if self.damped { None } else { self.chol() }
+    }
+
+    /// The factor J⁺ applies: of J Jᵀ + λ²I when regularised, else of J Jᵀ.
+    #[inline]
+    fn chol(&self) -> Option<&Ldlt5> {
+        if self.regularised { self.damped_factor.as_ref() } else { self.undamped.as_ref() }
     }
 
     /// (sin θ_i, cos θ_i) of the joint angles θ_i = q_i + offset_i of the last update.
@@ -218,13 +233,13 @@ impl Evaluation {
 
     /// Whether J⁺ can be applied.
     pub fn invertible(&self) -> bool {
-        self.chol.is_some()
+        self.chol().is_some()
     }
 
     /// out += scale · J⁺ v; false (and `out` untouched) when J Jᵀ is singular.
     #[inline]
     pub fn add_pinv(&self, v: &Vector5<f64>, scale: f64, out: &mut DVector<f64>) -> bool {
-        let Some(chol) = &self.chol else { return false };
+        let Some(chol) = self.chol() else { return false };
         let y = chol.solve(v) * scale;
         // out += Jᵀ y column by column (nalgebra's generic gemv was a sixth of the loop).
         for (o, col) in out.as_mut_slice().iter_mut().zip(self.jt.as_slice().chunks_exact(5)) {

@@ -30,9 +30,15 @@ impl Stats {
         }
         let n = values.len() as f64;
         let (mut min, mut max, mut sum, mut sq) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0);
+        // Comparisons rather than f64::min/max: the same result on these series (no −0, and a
+        // NaN is skipped by both), without the NaN handling of each call.
         for &v in values {
-            min = min.min(v);
-            max = max.max(v);
+            if v < min {
+                min = v;
+            }
+            if v > max {
+                max = v;
+            }
             sum += v;
             sq += v * v;
         }
