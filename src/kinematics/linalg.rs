@@ -27,6 +27,56 @@ impl Ldlt5 {
     /// and finite — exactly when the Cholesky factorisation exists.
     #[inline]
     pub fn new(a: &Matrix5<f64>) -> Option<Self> {
+        let (d, inv_d, u) = Self::pivots(a)?;
+        let l = [
+            [0.0; 5],
+            [u[0] * inv_d[0], 0.0, 0.0, 0.0, 0.0],
+            [u[1] * inv_d[0], u[4] * inv_d[1], 0.0, 0.0, 0.0],
+            [u[2] * inv_d[0], u[5] * inv_d[1], u[7] * inv_d[2], 0.0, 0.0],
+            [u[3] * inv_d[0], u[6] * inv_d[1], u[8] * inv_d[2], u[9] * inv_d[3], 0.0],
+        ];
+        Some(Self { l, d, inv_d })
+    }
+
+    /// An empty factor (all zeros) to be filled by [`Self::refactor`].
+    pub fn zeros() -> Self {
+        Self { l: [[0.0; 5]; 5], d: [0.0; 5], inv_d: [0.0; 5] }
+    }
+
+    /// [`Self::new`] in place, for a factor that is not moved afterwards: true when `a` has one
+    /// (and `self` is then its factor, equal to what [`Self::new`] returns), false otherwise
+    /// (`self` is then unspecified). Writes only the strict lower triangle of L: the rest is
+    /// zero in every factor.
+    #[inline]
+    pub fn refactor(&mut self, a: &Matrix5<f64>) -> bool {
+        let Some((d, inv_d, u)) = Self::pivots(a) else { return false };
+        let l = &mut self.l;
+        l[1][0] = u[0] * inv_d[0];
+        l[2][0] = u[1] * inv_d[0];
+        l[3][0] = u[2] * inv_d[0];
+        l[4][0] = u[3] * inv_d[0];
+        l[2][1] = u[4] * inv_d[1];
+        l[3][1] = u[5] * inv_d[1];
+        l[4][1] = u[6] * inv_d[1];
+        l[3][2] = u[7] * inv_d[2];
+        l[4][2] = u[8] * inv_d[2];
+        l[4][3] = u[9] * inv_d[3];
+        self.d = d;
+        self.inv_d = inv_d;
+        true
+    }
+
+    /// sqrt(det A) of a positive definite `a` by its pivots alone, 0 when `a` has no factor:
+    /// `Self::new(a).map_or(0.0, |f| f.sqrt_det())` to the bit, without forming L.
+    #[inline]
+    pub fn sqrt_det_of(a: &Matrix5<f64>) -> f64 {
+        Self::pivots(a).map_or(0.0, |(d, _, _)| d.iter().product::<f64>().sqrt())
+    }
+
+    /// The pivots D, their reciprocals and the unscaled columns u_ik = L_ik D_k below the
+    /// diagonal (column by column: u10 u20 u30 u40, u21 u31 u41, u32 u42, u43).
+    #[inline(always)]
+    fn pivots(a: &Matrix5<f64>) -> Option<([f64; 5], [f64; 5], [f64; 10])> {
         // Written out: the loop form with its triangular bounds was not unrolled and spent more
         // instructions on counting than on arithmetic. With u_ik = L_ik D_k (the unscaled
         // column), L_ik D_k L_jk = (u_ik u_jk)/D_k: the products are ready early, so each column
@@ -56,15 +106,7 @@ impl Ldlt5 {
 
         let d4 = e(4, 4) - (u40 * u40) * i0 - (u41 * u41) * i1 - (u42 * u42) * i2 - (u43 * u43) * i3;
         let i4 = pivot(d4)?;
-
-        let l = [
-            [0.0; 5],
-            [u10 * i0, 0.0, 0.0, 0.0, 0.0],
-            [u20 * i0, u21 * i1, 0.0, 0.0, 0.0],
-            [u30 * i0, u31 * i1, u32 * i2, 0.0, 0.0],
-            [u40 * i0, u41 * i1, u42 * i2, u43 * i3, 0.0],
-        ];
-        Some(Self { l, d: [d0, d1, d2, d3, d4], inv_d: [i0, i1, i2, i3, i4] })
+        Some(([d0, d1, d2, d3, d4], [i0, i1, i2, i3, i4], [u10, u20, u30, u40, u21, u31, u41, u32, u42, u43]))
     }
 
     /// sqrt(det A) = sqrt(Π D_i) — the manipulability when A = J Jᵀ.
@@ -366,6 +408,12 @@ mod tests {
         let det = a.determinant();
         assert!((ch.sqrt_det() - det.sqrt()).abs() < 1e-9 * det.sqrt());
         assert!(Ldlt5::new(&Matrix5::zeros()).is_none());
+        // In place and by pivots alone: the same numbers to the bit.
+        let mut f = Ldlt5::zeros();
+        assert!(f.refactor(&a) && f == ch);
+        assert_eq!(Ldlt5::sqrt_det_of(&a).to_bits(), ch.sqrt_det().to_bits());
+        assert!(!f.refactor(&Matrix5::zeros()));
+        assert_eq!(Ldlt5::sqrt_det_of(&Matrix5::zeros()), 0.0);
     }
 
     #[test]

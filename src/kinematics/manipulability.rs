@@ -24,7 +24,7 @@ pub fn full_manipulability(j: &Matrix6xX<f64>) -> f64 {
 /// Manipulability of a 5-row task Jacobian, sqrt(det(J Jᵀ)).
 pub fn task_manipulability(jt: &nalgebra::Matrix5xX<f64>) -> f64 {
     // A = J Jᵀ is symmetric positive semi-definite: a failed factorisation means det ≈ 0.
-    Ldlt5::new(&gram5(jt)).map_or(0.0, |ch| ch.sqrt_det())
+    Ldlt5::sqrt_det_of(&gram5(jt))
 }
 
 impl Robot {

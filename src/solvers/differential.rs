@@ -87,10 +87,11 @@ pub struct Evaluation {
     pub manipulability: f64,
     /// Whether damping was applied (λ > 0).
     pub damped: bool,
-    /// The factor of the undamped J Jᵀ; `None` when it is not positive definite. It is the
-    /// factor J⁺ applies unless `regularised` is set, and serves the refinement's Newton steps
-    /// when damping is in use ([`Self::add_newton_step`]).
-    undamped: Option<Ldlt5>,
+    /// The factor of the undamped J Jᵀ, when `has_undamped` (J Jᵀ positive definite), made
+    /// in place. It is the factor J⁺ applies unless `regularised` is set, and serves the
+    /// refinement's Newton steps when damping is in use ([`Self::add_newton_step`]).
+    undamped: Ldlt5,
+    has_undamped: bool,
     /// Whether J⁺ applies `damped_factor` (the schedule asked for λ > 0) instead of `undamped`.
     regularised: bool,
     /// The factor of J Jᵀ + λ²I when `regularised`; `None` when it is not positive definite.
@@ -146,7 +147,8 @@ impl Evaluation {
             jt: Matrix5xX::zeros(n),
             manipulability: 0.0,
             damped: false,
-            undamped: None,
+            undamped: Ldlt5::zeros(),
+            has_undamped: false,
             regularised: false,
             damped_factor: None,
             pinv_cols: Matrix5xX::zeros(n),
@@ -161,7 +163,7 @@ impl Evaluation {
             reached: self.reached,
             manipulability: self.manipulability,
             damped: self.damped,
-            undamped: self.undamped,
+            undamped: self.undamped_ref().copied(),
             regularised: self.regularised.then_some(self.damped_factor),
         });
         saved.values.extend_from_slice(self.jacobian.as_slice());
@@ -182,7 +184,10 @@ impl Evaluation {
         self.reached = h.reached;
         self.manipulability = h.manipulability;
         self.damped = h.damped;
-        self.undamped = h.undamped;
+        self.has_undamped = h.undamped.is_some();
+        if let Some(f) = h.undamped {
+            self.undamped = f;
+        }
         self.regularised = h.regularised.is_some();
         if let Some(f) = h.regularised {
             self.damped_factor = f;
@@ -200,12 +205,12 @@ impl Evaluation {
     /// (Re)factorises J Jᵀ with `damping`: λ² = λ_max²·(1 − (w/w₀)²) below w₀.
     pub fn factor(&mut self, damping: &Damping) {
         let a = gram5(&self.jt);
-        self.undamped = Ldlt5::new(&a);
-        self.manipulability = self.undamped.as_ref().map_or(0.0, |c| c.sqrt_det());
+        self.has_undamped = self.undamped.refactor(&a);
+        self.manipulability = self.undamped_ref().map_or(0.0, |c| c.sqrt_det());
         self.damped = false;
         self.regularised = false;
         self.pinv_cols_valid = false;
-        if (self.undamped.is_some() && self.manipulability >= damping.threshold) || damping.lambda_max <= 0.0 {
+        if (self.has_undamped && self.manipulability >= damping.threshold) || damping.lambda_max <= 0.0 {
             return;
         }
         let ratio = if damping.threshold > 0.0 { self.manipulability / damping.threshold } else { 0.0 };
@@ -223,7 +228,13 @@ impl Evaluation {
     /// The factor J⁺ applies: of J Jᵀ + λ²I when regularised, else of J Jᵀ.
     #[inline]
     fn chol(&self) -> Option<&Ldlt5> {
-        if self.regularised { self.damped_factor.as_ref() } else { self.undamped.as_ref() }
+        if self.regularised { self.damped_factor.as_ref() } else { self.undamped_ref() }
+    }
+
+    /// The factor of the undamped J Jᵀ, when it exists.
+    #[inline]
+    fn undamped_ref(&self) -> Option<&Ldlt5> {
+        self.has_undamped.then_some(&self.undamped)
     }
 
     /// (sin θ_i, cos θ_i) of the joint angles θ_i = q_i + offset_i of the last update.
@@ -256,7 +267,7 @@ impl Evaluation {
     /// workspace, and its refinement stopped at 0.05 mm). False when no step can be made.
     pub fn add_newton_step(&self, e: &Vector5<f64>, max_step: f64, out: &mut DVector<f64>) -> bool {
         if self.damped
-            && let Some(exact) = &self.undamped
+            && let Some(exact) = self.undamped_ref()
         {
             let y = exact.solve(e);
             let cols = self.jt.as_slice().chunks_exact(5);
