@@ -5,10 +5,10 @@
 //! `T_{i−1} · B_i` of the normal form, [`super::robot`]; for standard DH z_{i−1} and o_{i−1}),
 //! column i is `[a_i × (p_e − o_i); a_i]`, rows vx vy vz ωx ωy ωz.
 
-use nalgebra::{Matrix5xX, Matrix6xX, Vector3};
+use nalgebra::{Matrix3, Matrix5xX, Matrix6xX, Vector3};
 
 use super::pose::Pose;
-use super::robot::{Link, MAX_JOINTS, Robot, standard_leave};
+use super::robot::{Link, MAX_JOINTS, Robot};
 
 /// The joint axes, their lever arms to the tool point and the tool pose for one
 /// configuration: everything the Jacobian and its derivatives are made of.
@@ -69,7 +69,7 @@ impl Robot {
         &self,
         q: &[f64],
         j: &mut Matrix6xX<f64>,
-        mut task: Option<(&BeamTask, &mut Matrix5xX<f64>)>,
+        task: Option<(&BeamTask, &mut Matrix5xX<f64>)>,
         trig: &mut [(f64, f64)],
     ) -> Pose {
         assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
@@ -83,29 +83,55 @@ impl Robot {
         // Forward: axis a_i into the angular rows, the displacement from o_i to o_{i+1} into the
         // linear rows (overwritten by the backward pass).
         if self.is_standard_dh() {
-            // The common case, without the frame before each joint (it is the previous frame).
-            for (i, (link, &(st, ct))) in self.links().iter().zip(trig.iter()).enumerate() {
+            // The common case, without the frame before each joint (it is the previous frame):
+            // `standard_leave` on plain arrays, the same operations in the same order, so the
+            // frame stays in registers instead of going through a Pose per link.
+            let r = &t.rotation;
+            let column = |c: usize| [r[(0, c)], r[(1, c)], r[(2, c)]];
+            let (mut x, mut y, mut z) = (column(0), column(1), column(2));
+            let mut p = [t.translation.x, t.translation.y, t.translation.z];
+            for ((link, &(st, ct)), c) in self.links().iter().zip(trig.iter()).zip(j.as_mut_slice().chunks_exact_mut(6))
+            {
                 let Link::Standard { a, d, sa, ca } = *link else { unreachable!("checked standard") };
-                j.fixed_view_mut::<3, 1>(3, i).copy_from(&t.rotation.column(2));
-                let (next, step) = standard_leave(&t, st, ct, a, d, sa, ca);
-                j.fixed_view_mut::<3, 1>(0, i).copy_from(&step);
-                t = next;
+                c[3..].copy_from_slice(&z);
+                let x1 = [x[0] * ct + y[0] * st, x[1] * ct + y[1] * st, x[2] * ct + y[2] * st];
+                let y1 = [y[0] * ct - x[0] * st, y[1] * ct - x[1] * st, y[2] * ct - x[2] * st];
+                let y2 = [y1[0] * ca + z[0] * sa, y1[1] * ca + z[1] * sa, y1[2] * ca + z[2] * sa];
+                let z2 = [z[0] * ca - y1[0] * sa, z[1] * ca - y1[1] * sa, z[2] * ca - y1[2] * sa];
+                let step = [x1[0] * a + z[0] * d, x1[1] * a + z[1] * d, x1[2] * a + z[2] * d];
+                c[..3].copy_from_slice(&step);
+                p = [p[0] + step[0], p[1] + step[1], p[2] + step[2]];
+                (x, y, z) = (x1, y2, z2);
             }
+            t = Pose {
+                rotation: Matrix3::new(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]),
+                translation: Vector3::new(p[0], p[1], p[2]),
+            };
         } else {
             self.general_forward_pass(trig, j, &mut t);
         }
-        let mut lever = t.rotation * self.tool().translation;
+        let start = t.rotation * self.tool().translation;
         let tool = t.compose(self.tool());
+        // Backward: lever arms summed from the tip, a_i × lever into the linear rows (nalgebra's
+        // `+=`, `cross` and `dot` written out in their own order).
+        let mut lever = [start.x, start.y, start.z];
+        let mut task = task.map(|(beam, jt)| (beam, jt.as_mut_slice()));
         for i in (0..n).rev() {
-            lever += j.fixed_view::<3, 1>(0, i);
-            let z: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
-            let linear = z.cross(&lever);
-            j.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
+            let c = &mut j.as_mut_slice()[6 * i..6 * i + 6];
+            lever = [lever[0] + c[0], lever[1] + c[1], lever[2] + c[2]];
+            let z = [c[3], c[4], c[5]];
+            let linear = [
+                z[1] * lever[2] - z[2] * lever[1],
+                z[2] * lever[0] - z[0] * lever[2],
+                z[0] * lever[1] - z[1] * lever[0],
+            ];
+            c[..3].copy_from_slice(&linear);
             if let Some((beam, jt)) = task.as_mut() {
-                let to = &mut jt.as_mut_slice()[5 * i..5 * i + 5];
-                to[..3].copy_from_slice(linear.as_slice());
-                to[3] = beam.u1.dot(&z);
-                to[4] = beam.u2.dot(&z);
+                let to = &mut jt[5 * i..5 * i + 5];
+                to[..3].copy_from_slice(&linear);
+                let (u1, u2) = (&beam.u1, &beam.u2);
+                to[3] = u1.x * z[0] + u1.y * z[1] + u1.z * z[2];
+                to[4] = u2.x * z[0] + u2.y * z[1] + u2.z * z[2];
             }
         }
         tool
