@@ -5,10 +5,10 @@
 //! `T_{i−1} · B_i` of the normal form, [`super::robot`]; for standard DH z_{i−1} and o_{i−1}),
 //! column i is `[a_i × (p_e − o_i); a_i]`, rows vx vy vz ωx ωy ωz.
 
-use nalgebra::{Matrix5xX, Matrix6xX, Vector3};
+use nalgebra::{Matrix3, Matrix5xX, Matrix6xX, Vector3};
 
 use super::pose::Pose;
-use super::robot::{Link, MAX_JOINTS, Robot, standard_leave};
+use super::robot::{Link, MAX_JOINTS, Robot};
 
 /// The joint axes, their lever arms to the tool point and the tool pose for one
 /// configuration: everything the Jacobian and its derivatives are made of.
@@ -46,6 +46,32 @@ impl Robot {
     /// them). The sines and cosines are taken first, all at once: they do not depend on the
     /// chain, so they overlap instead of waiting on it.
     pub fn pose_jacobian_trig_into(&self, q: &[f64], j: &mut Matrix6xX<f64>, trig: &mut [(f64, f64)]) -> Pose {
+        self.pose_jacobian_pass(q, j, None, trig)
+    }
+
+    /// [`pose_jacobian_trig_into`](Self::pose_jacobian_trig_into), also writing the task
+    /// Jacobian of `beam` into `jt` (5 × dof) in the same backward pass: the same numbers to the
+    /// bit as [`BeamTask::task_jacobian_into`] on the finished Jacobian, without reading it back.
+    pub fn pose_task_jacobian_trig_into(
+        &self,
+        q: &[f64],
+        j: &mut Matrix6xX<f64>,
+        (beam, jt): (&BeamTask, &mut Matrix5xX<f64>),
+        trig: &mut [(f64, f64)],
+    ) -> Pose {
+        assert_eq!(jt.ncols(), self.dof(), "one task Jacobian column per joint");
+        self.pose_jacobian_pass(q, j, Some((beam, jt)), trig)
+    }
+
+    /// The one pass of both: forward over the chain, then backward summing the lever arms.
+    #[inline(always)]
+    fn pose_jacobian_pass(
+        &self,
+        q: &[f64],
+        j: &mut Matrix6xX<f64>,
+        task: Option<(&BeamTask, &mut Matrix5xX<f64>)>,
+        trig: &mut [(f64, f64)],
+    ) -> Pose {
         assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
         assert_eq!(j.ncols(), self.dof(), "Jacobian buffer must have one column per joint");
         assert_eq!(trig.len(), self.dof(), "one sine/cosine pair per joint");
@@ -57,23 +83,56 @@ impl Robot {
         // Forward: axis a_i into the angular rows, the displacement from o_i to o_{i+1} into the
         // linear rows (overwritten by the backward pass).
         if self.is_standard_dh() {
-            // The common case, without the frame before each joint (it is the previous frame).
-            for (i, (link, &(st, ct))) in self.links().iter().zip(trig.iter()).enumerate() {
+            // The common case, without the frame before each joint (it is the previous frame):
+            // `standard_leave` on plain arrays, the same operations in the same order, so the
+            // frame stays in registers instead of going through a Pose per link.
+            let r = &t.rotation;
+            let column = |c: usize| [r[(0, c)], r[(1, c)], r[(2, c)]];
+            let (mut x, mut y, mut z) = (column(0), column(1), column(2));
+            let mut p = [t.translation.x, t.translation.y, t.translation.z];
+            for ((link, &(st, ct)), c) in self.links().iter().zip(trig.iter()).zip(j.as_mut_slice().chunks_exact_mut(6))
+            {
                 let Link::Standard { a, d, sa, ca } = *link else { unreachable!("checked standard") };
-                j.fixed_view_mut::<3, 1>(3, i).copy_from(&t.rotation.column(2));
-                let (next, step) = standard_leave(&t, st, ct, a, d, sa, ca);
-                j.fixed_view_mut::<3, 1>(0, i).copy_from(&step);
-                t = next;
+                c[3..].copy_from_slice(&z);
+                let x1 = [x[0] * ct + y[0] * st, x[1] * ct + y[1] * st, x[2] * ct + y[2] * st];
+                let y1 = [y[0] * ct - x[0] * st, y[1] * ct - x[1] * st, y[2] * ct - x[2] * st];
+                let y2 = [y1[0] * ca + z[0] * sa, y1[1] * ca + z[1] * sa, y1[2] * ca + z[2] * sa];
+                let z2 = [z[0] * ca - y1[0] * sa, z[1] * ca - y1[1] * sa, z[2] * ca - y1[2] * sa];
+                let step = [x1[0] * a + z[0] * d, x1[1] * a + z[1] * d, x1[2] * a + z[2] * d];
+                c[..3].copy_from_slice(&step);
+                p = [p[0] + step[0], p[1] + step[1], p[2] + step[2]];
+                (x, y, z) = (x1, y2, z2);
             }
+            t = Pose {
+                rotation: Matrix3::new(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]),
+                translation: Vector3::new(p[0], p[1], p[2]),
+            };
         } else {
             self.general_forward_pass(trig, j, &mut t);
         }
-        let mut lever = t.rotation * self.tool().translation;
+        let start = t.rotation * self.tool().translation;
         let tool = t.compose(self.tool());
+        // Backward: lever arms summed from the tip, a_i × lever into the linear rows (nalgebra's
+        // `+=`, `cross` and `dot` written out in their own order).
+        let mut lever = [start.x, start.y, start.z];
+        let mut task = task.map(|(beam, jt)| (beam, jt.as_mut_slice()));
         for i in (0..n).rev() {
-            lever += j.fixed_view::<3, 1>(0, i);
-            let z: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
-            j.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(&lever));
+            let c = &mut j.as_mut_slice()[6 * i..6 * i + 6];
+            lever = [lever[0] + c[0], lever[1] + c[1], lever[2] + c[2]];
+            let z = [c[3], c[4], c[5]];
+            let linear = [
+                z[1] * lever[2] - z[2] * lever[1],
+                z[2] * lever[0] - z[0] * lever[2],
+                z[0] * lever[1] - z[1] * lever[0],
+            ];
+            c[..3].copy_from_slice(&linear);
+            if let Some((beam, jt)) = task.as_mut() {
+                let to = &mut jt[5 * i..5 * i + 5];
+                to[..3].copy_from_slice(&linear);
+                let (u1, u2) = (&beam.u1, &beam.u2);
+                to[3] = u1.x * z[0] + u1.y * z[1] + u1.z * z[2];
+                to[4] = u2.x * z[0] + u2.y * z[1] + u2.z * z[2];
+            }
         }
         tool
     }
@@ -254,5 +313,32 @@ mod tests {
         }
         let v = BeamTask::vertical();
         assert_eq!((v.u1, v.u2), (Vector3::x(), Vector3::y()));
+    }
+
+    #[test]
+    fn task_jacobian_in_the_pass_is_the_two_pass_one_to_the_bit() {
+        let beams = [BeamTask::vertical(), BeamTask::new(Vector3::new(0.3, -0.9, 0.2))];
+        for preset in crate::kinematics::presets::all() {
+            let robot = preset.robot();
+            let n = robot.dof();
+            for k in 0..5 {
+                let q: Vec<f64> = (0..n).map(|i| ((i * 7 + k * 3) as f64 * 0.61).sin() * 2.5).collect();
+                for beam in &beams {
+                    let (mut j1, mut j2) = (Matrix6xX::zeros(n), Matrix6xX::zeros(n));
+                    let mut jt = Matrix5xX::zeros(n);
+                    let (mut t1, mut t2) = (vec![(0.0, 0.0); n], vec![(0.0, 0.0); n]);
+                    let p1 = robot.pose_jacobian_trig_into(&q, &mut j1, &mut t1);
+                    let p2 = robot.pose_task_jacobian_trig_into(&q, &mut j2, (beam, &mut jt), &mut t2);
+                    let bits = |m: &[f64]| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(p1, p2, "{}", preset.id);
+                    assert_eq!(bits(j1.as_slice()), bits(j2.as_slice()), "{}", preset.id);
+                    assert_eq!(t1, t2);
+                    let want = beam.task_jacobian(&j1);
+                    assert_eq!(bits(jt.as_slice()), bits(want.as_slice()), "{} {k}", preset.id);
+                    // And the task Jacobian is the one of the model: J_v and the beam's axes.
+                    assert_eq!(jt.rows(0, 3), j1.rows(0, 3));
+                }
+            }
+        }
     }
 }
