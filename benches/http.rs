@@ -1,5 +1,7 @@
 //! Load test of `POST /solve` with the default request (`{}`), with and without the response
-//! cache, and where the time of one request goes.
+//! cache, and with distinct default-sized requests (the default rectangle shifted by hundredths of
+//! a millimetre, so no two are alike and the cache never answers), and where the time of one
+//! request goes.
 //!
 //! `cargo bench --bench http` starts the server in-process on 127.0.0.1:0 and drives it with a
 //! small keep-alive HTTP/1.1 load generator (16 connections for 10 s by default), then prints
@@ -11,6 +13,7 @@
 //! in-process one).
 
 use std::net::SocketAddr;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use laserkin::api::response::SolveResponse;
@@ -44,10 +47,16 @@ fn main() {
         Ok(a) => {
             let addr: SocketAddr = a.parse().expect("LASERKIN_BENCH_ADDR is HOST:PORT");
             assert!(addr.ip().is_loopback(), "the load generator only targets loopback addresses");
-            phase("external server", addr, connections, secs, cores);
+            phase("external server", Body::Default, addr, connections, secs, cores);
+            phase("external server", Body::Distinct, addr, connections, secs, cores);
         }
         Err(_) => {
-            for (label, cache_entries) in [("response cache on (default)", 64), ("response cache off", 0)] {
+            let runs = [
+                ("response cache on (default)", Body::Default, 64),
+                ("response cache off", Body::Default, 0),
+                ("response cache on (default)", Body::Distinct, 64),
+            ];
+            for (label, body, cache_entries) in runs {
                 let server_rt = tokio::runtime::Builder::new_multi_thread().enable_all().build().unwrap();
                 let listener = server_rt.block_on(tokio::net::TcpListener::bind("127.0.0.1:0")).unwrap();
                 let addr = listener.local_addr().unwrap();
@@ -56,7 +65,7 @@ fn main() {
                 server_rt.spawn(laserkin::server::run(listener, config, async {
                     let _ = rx.await;
                 }));
-                phase(label, addr, connections, secs, cores);
+                phase(label, body, addr, connections, secs, cores);
                 let _ = tx.send(());
                 server_rt.shutdown_timeout(Duration::from_secs(5));
             }
@@ -64,11 +73,44 @@ fn main() {
     }
 }
 
-fn phase(label: &str, addr: SocketAddr, connections: usize, secs: u64, cores: usize) {
+/// What the connections post.
+#[derive(Clone, Copy, Debug)]
+enum Body {
+    /// `{}` every time.
+    Default,
+    /// Request k: the default rectangle moved by (k mod 400)·0.01 mm in x and
+    /// (k div 400 mod 1000)·0.01 mm in y — 300 points and four methods like `{}`, but never the same.
+    Distinct,
+}
+
+impl Body {
+    fn describe(self) -> &'static str {
+        match self {
+            Body::Default => "POST /solve {}",
+            Body::Distinct => "POST /solve, distinct default-sized requests",
+        }
+    }
+
+    fn json(self, k: usize) -> String {
+        match self {
+            Body::Default => "{}".into(),
+            Body::Distinct => {
+                let dx = (k % 400) as f64 * 0.01;
+                let dy = (k / 400 % 1000) as f64 * 0.01;
+                let (x0, x1, y0, y1) = (100.0 + dx, 160.0 + dx, -50.0 + dy, 50.0 + dy);
+                format!(
+                    r#"{{"task":{{"polygon":[[{x0:.2},{y1:.2}],[{x1:.2},{y1:.2}],[{x1:.2},{y0:.2}],[{x0:.2},{y0:.2}]]}}}}"#
+                )
+            }
+        }
+    }
+}
+
+fn phase(label: &str, body: Body, addr: SocketAddr, connections: usize, secs: u64, cores: usize) {
     // The client gets its own single thread, like an external load generator would.
     let client_rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
     let cpu_before = process_cpu_time();
-    let result = client_rt.block_on(load(addr, connections, Duration::from_secs(secs)));
+    let result = client_rt.block_on(load(addr, body, connections, Duration::from_secs(secs)));
     let cpu = process_cpu_time().zip(cpu_before).map(|(after, before)| after.saturating_sub(before));
     let mut latencies = result.latencies;
     latencies.sort_unstable();
@@ -76,8 +118,9 @@ fn phase(label: &str, addr: SocketAddr, connections: usize, secs: u64, cores: us
         |p: f64| latencies.get(((latencies.len() as f64 * p) as usize).min(latencies.len().saturating_sub(1))).copied();
     let ms = |d: Option<Duration>| d.map_or(f64::NAN, |d| d.as_secs_f64() * 1e3);
     println!(
-        "POST /solve {{}}, {label}: {connections} connections, {:.1} s, {cores} cores: {} ok, {} errors, \
+        "{}, {label}: {connections} connections, {:.1} s, {cores} cores: {} ok, {} errors, \
          {:.0} requests/s, p50 {:.2} ms, p90 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {:.0} kB per response",
+        body.describe(),
         result.elapsed.as_secs_f64(),
         latencies.len(),
         result.errors,
@@ -134,7 +177,7 @@ fn split_of_one_request() {
     let us = |d: Duration| d.as_secs_f64() * 1e6 / f64::from(rounds);
     println!(
         "one default request in-process (mean of {rounds}): solve {:.0} µs, wire conversion {:.0} µs, \
-         serde_json::to_vec {:.0} µs ({} bytes)",
+         JSON {:.0} µs ({} bytes)",
         us(t_solve),
         us(t_convert),
         us(t_json),
@@ -149,11 +192,13 @@ struct LoadResult {
     elapsed: Duration,
 }
 
-async fn load(addr: SocketAddr, connections: usize, duration: Duration) -> LoadResult {
+async fn load(addr: SocketAddr, body: Body, connections: usize, duration: Duration) -> LoadResult {
     let started = Instant::now();
     let stop_at = started + duration;
+    let counter = std::sync::Arc::new(AtomicUsize::new(0));
+    let max = MAX_REQUESTS / connections.max(1);
     let tasks: Vec<_> =
-        (0..connections).map(|_| tokio::spawn(connection(addr, stop_at, MAX_REQUESTS / connections.max(1)))).collect();
+        (0..connections).map(|_| tokio::spawn(connection(addr, body, counter.clone(), stop_at, max))).collect();
     let mut out = LoadResult { latencies: Vec::new(), errors: 0, bytes: 0, elapsed: Duration::ZERO };
     for t in tasks {
         let (lat, errors, bytes) = t.await.unwrap();
@@ -165,11 +210,22 @@ async fn load(addr: SocketAddr, connections: usize, duration: Duration) -> LoadR
     out
 }
 
-/// One keep-alive connection sending `{}` until `stop_at`; reconnects after an error.
-async fn connection(addr: SocketAddr, stop_at: Instant, max: usize) -> (Vec<Duration>, usize, usize) {
-    let request = format!(
-        "POST /solve HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\nContent-Length: 2\r\n\r\n{{}}"
-    );
+/// One keep-alive connection sending `body` until `stop_at` (request k from the shared
+/// `counter`); reconnects after an error.
+async fn connection(
+    addr: SocketAddr,
+    body: Body,
+    counter: std::sync::Arc<AtomicUsize>,
+    stop_at: Instant,
+    max: usize,
+) -> (Vec<Duration>, usize, usize) {
+    let request = |k: usize| {
+        let json = body.json(k);
+        format!(
+            "POST /solve HTTP/1.1\r\nHost: {addr}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{json}",
+            json.len()
+        )
+    };
     let (mut latencies, mut errors, mut bytes) = (Vec::new(), 0, 0);
     let mut buf = Vec::with_capacity(1 << 20);
     let mut stream: Option<TcpStream> = None;
@@ -188,6 +244,7 @@ async fn connection(addr: SocketAddr, stop_at: Instant, max: usize) -> (Vec<Dura
             }
         }
         let s = stream.as_mut().unwrap();
+        let request = request(counter.fetch_add(1, Ordering::Relaxed));
         let t0 = Instant::now();
         match exchange(s, request.as_bytes(), &mut buf).await {
             Ok((200, n)) => {
