@@ -16,6 +16,7 @@ use std::net::SocketAddr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
+use laserkin::api::request::SolveRequest;
 use laserkin::api::response::SolveResponse;
 use laserkin::config::Config;
 use laserkin::solve::{SolveSpec, solve};
@@ -40,6 +41,7 @@ fn main() {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
 
     split_of_one_request();
+    in_process_on_every_core(cores);
 
     // In-process: with the response cache (identical requests are its best case) and without
     // (every request solved); against LASERKIN_BENCH_ADDR: whatever that server does.
@@ -183,6 +185,41 @@ fn split_of_one_request() {
         us(t_json),
         bytes
     );
+}
+
+/// The ceiling without HTTP: `cores` threads at once doing what the solve threads do (solve, wire
+/// conversion, JSON), distinct requests — the most requests/s this machine could serve.
+fn in_process_on_every_core(cores: usize) {
+    let rounds = 150;
+    let started = Instant::now();
+    std::thread::scope(|scope| {
+        for t in 0..cores {
+            scope.spawn(move || {
+                for k in 0..rounds {
+                    let spec = distinct_spec(t * rounds + k);
+                    let outcome = solve(&spec, &mut |_| Flow::Continue, None).expect("the task solves");
+                    let response = SolveResponse::from(outcome);
+                    let mut body = Vec::with_capacity(400_000);
+                    response.write_json(&mut body, false).unwrap();
+                    std::hint::black_box(body);
+                }
+            });
+        }
+    });
+    let elapsed = started.elapsed().as_secs_f64();
+    println!(
+        "in-process, no HTTP, {cores} threads at once (distinct requests, {} each): {:.0} requests/s, {:.0} µs per \
+         request per thread",
+        rounds,
+        (cores * rounds) as f64 / elapsed,
+        elapsed * 1e6 / rounds as f64
+    );
+}
+
+/// Request k of [`Body::Distinct`] as a validated spec.
+fn distinct_spec(k: usize) -> SolveSpec {
+    let request: SolveRequest = serde_json::from_str(&Body::Distinct.json(k)).expect("the request parses");
+    request.to_spec(&Config::default().limits).expect("the request is valid")
 }
 
 struct LoadResult {
