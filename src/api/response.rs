@@ -126,10 +126,8 @@ pub struct TimingEntry {
     pub duration: f64,
     /// Time at which each point is reached, s, from 0, non-decreasing (points at the same place
     /// share a time; a dwell follows its point).
-    #[serde(serialize_with = "ser_f64s")]
     pub time: Vec<f64>,
     /// Tool speed along the path at each point, mm/s.
-    #[serde(serialize_with = "ser_f64s")]
     pub speed: Vec<f64>,
     /// Joint velocities per point, rad/s.
     #[schema(value_type = Vec<Vec<f64>>)]
@@ -162,7 +160,6 @@ pub struct LaserEntry {
     pub on: Vec<bool>,
     /// Power from each point until the next, fraction of full power: speed/feed floored at
     /// `min_power` while cutting, 1 during a pierce dwell, 0 when off.
-    #[serde(serialize_with = "ser_f64s")]
     pub power: Vec<f64>,
 }
 
@@ -223,22 +220,7 @@ pub struct Rows {
 
 impl Serialize for Rows {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        fast(&PlainRows(self), |out| numbers::rows(out, self.rows()), s)
-    }
-}
-
-impl Rows {
-    fn rows(&self) -> std::slice::Chunks<'_, f64> {
-        self.values.chunks(self.width.max(1))
-    }
-}
-
-/// [`Rows`] through serde's writer (pretty JSON).
-struct PlainRows<'a>(&'a Rows);
-
-impl Serialize for PlainRows<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(self.0.rows())
+        s.collect_seq(self.values.chunks(self.width.max(1)))
     }
 }
 
@@ -288,12 +270,10 @@ impl From<&TimedOutcome> for TimingEntry {
 #[derive(Clone, Debug, Serialize, ToSchema)]
 pub struct Trajectory {
     /// Time stamps i·dt, s.
-    #[serde(serialize_with = "ser_f64s")]
     pub time: Vec<f64>,
     /// Desired tool positions [x, y, z], mm (the beam points straight down throughout for a
     /// polygon, along the sheet's −z for a job).
     #[schema(value_type = Vec<super::schema::Vector3>)]
-    #[serde(serialize_with = "ser_vec3s")]
     pub positions: Vec<[f64; 3]>,
     /// The segments in order. A polygon: descent, one side per edge, ascent, a corner
     /// appearing twice (last point of one segment, first of the next) as in the seed's `ctraj`
@@ -432,8 +412,7 @@ pub struct JointRows(pub Arc<JointPath>);
 
 impl Serialize for JointRows {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let (key, shared) = (Arc::as_ptr(&self.0).cast(), Arc::strong_count(&self.0) > 1);
-        written_once(key, shared, &PointRows(&self.0), |out| numbers::rows(out, self.0.iter()), s)
+        written_once(Arc::as_ptr(&self.0).cast(), Arc::strong_count(&self.0) > 1, &PointRows(&self.0), s)
     }
 }
 
@@ -468,8 +447,7 @@ impl std::ops::Deref for Series {
 
 impl Serialize for Series {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let (key, shared) = (Arc::as_ptr(&self.0).cast(), Arc::strong_count(&self.0) > 1);
-        written_once(key, shared, &*self.0, |out| numbers::f64s(out, &self.0), s)
+        written_once(Arc::as_ptr(&self.0).cast(), Arc::strong_count(&self.0) > 1, &*self.0, s)
     }
 }
 
@@ -490,214 +468,41 @@ type Written = Vec<(usize, Box<RawValue>)>;
 
 thread_local! {
     /// While [`SolveResponse::write_json`] writes compact JSON on this thread: what it wrote of
-    /// the shared values. `Some` also says that numbers may be written by [`numbers`] (compact
-    /// JSON only; pretty JSON goes through serde's own writer).
+    /// the shared values.
     static WRITTEN: RefCell<Option<Written>> = const { RefCell::new(None) };
 }
 
-/// Serialises `value`. In compact JSON written by [`SolveResponse::write_json`], its JSON is
-/// written by `write` instead (the same bytes, straight into one buffer) and, when it is
-/// `shared`, made once per address `key` and copied after.
+/// Serialises `value`; when it is `shared` and compact JSON is being written by
+/// [`SolveResponse::write_json`], its JSON is made once per address `key` and copied after.
 fn written_once<T: Serialize + ?Sized, S: Serializer>(
     key: *const (),
     shared: bool,
     value: &T,
-    write: impl FnOnce(&mut Vec<u8>),
     s: S,
 ) -> Result<S::Ok, S::Error> {
-    let key = key as usize;
-    let found = WRITTEN.with_borrow_mut(|written| {
-        let written = written.as_mut()?;
-        if shared && let Some(i) = written.iter().position(|(k, _)| *k == key) {
-            return Some(Ok(i));
-        }
-        let mut json = Vec::new();
-        write(&mut json);
-        debug_assert!(json.is_ascii());
-        // SAFETY: `json` is compact JSON for one value, exactly what serde_json writes for it
-        // (numbers::tests compares the two): ASCII, so UTF-8, and what `from_string_unchecked`
-        // asks for; debug builds check it again. Checking in release builds (`from_utf8`,
-        // `to_raw_value`) would read the ~10 kB of every series again.
-        let raw = unsafe { RawValue::from_string_unchecked(String::from_utf8_unchecked(json)) };
-        if shared {
-            written.push((key, raw));
-            Some(Ok(written.len() - 1))
-        } else {
-            Some(Err(raw))
-        }
-    });
-    match found {
-        // Writing raw JSON does not come back here, so the borrow is the only one.
-        Some(Ok(i)) => WRITTEN.with_borrow(|w| w.as_ref().expect("inside write_json")[i].1.serialize(s)),
-        Some(Err(raw)) => raw.serialize(s),
-        None => value.serialize(s),
-    }
-}
-
-/// Serialises `value`, written by `write` in compact JSON (see [`written_once`]).
-fn fast<T: Serialize + ?Sized, S: Serializer>(
-    value: &T,
-    write: impl FnOnce(&mut Vec<u8>),
-    s: S,
-) -> Result<S::Ok, S::Error> {
-    written_once(std::ptr::null(), false, value, write, s)
-}
-
-/// Compact JSON of numbers and arrays of them, byte for byte what serde_json writes (the same
-/// shortest round-trip digits from zmij, `null` for a non-finite value), without serde's
-/// per-element calls: the array's room is reserved once and each number copied in as one fixed
-/// 24-byte move rather than a `memcpy` call of its length.
-mod numbers {
-    use std::mem::size_of;
-
-    /// zmij writes at most this many bytes, from the start of its buffer.
-    const DIGITS: usize = 24;
-    /// Room for one number and its comma.
-    const ROOM: usize = DIGITS + 1;
-    const _: () = assert!(size_of::<zmij::Buffer>() == DIGITS);
-
-    /// Appends `v` (`null` if not finite).
-    ///
-    /// # Safety
-    /// `out` has room for [`DIGITS`] more bytes.
-    #[inline(always)]
-    unsafe fn push_f64(out: &mut Vec<u8>, v: f64) {
-        let len = out.len();
-        debug_assert!(out.capacity() - len >= DIGITS);
-        if !v.is_finite() {
-            out.extend_from_slice(b"null");
-            return;
-        }
-        let mut buffer = zmij::Buffer::new();
-        let digits = buffer.format_finite(v);
-        let (start, n) = (digits.as_ptr(), digits.len());
-        debug_assert!(n <= DIGITS && std::ptr::eq(start, (&raw const buffer).cast::<u8>()));
-        // SAFETY: the buffer is its 24 bytes (asserted above), the digits its first `n`
-        // (zmij writes from its start; checked in debug builds); the 24 bytes are copied
-        // as they are (those past `n` uninitialised, and never exposed: the length grows by
-        // `n`), into room the caller reserved.
-        unsafe {
-            std::ptr::copy_nonoverlapping((&raw const buffer).cast::<u8>(), out.as_mut_ptr().add(len), DIGITS);
-            out.set_len(len + n);
-        }
-    }
-
-    pub fn f64s(out: &mut Vec<u8>, values: &[f64]) {
-        out.reserve(values.len() * ROOM + 2);
-        out.push(b'[');
-        for (i, &v) in values.iter().enumerate() {
-            if i > 0 {
-                // SAFETY (both): within the room reserved for the array, ROOM per number.
-                unsafe {
-                    let len = out.len();
-                    *out.as_mut_ptr().add(len) = b',';
-                    out.set_len(len + 1);
-                }
+    if shared {
+        let key = key as usize;
+        let found = WRITTEN.with_borrow_mut(|written| {
+            let written = written.as_mut()?;
+            if let Some(i) = written.iter().position(|(k, _)| *k == key) {
+                return Some(i);
             }
-            unsafe { push_f64(out, v) }
-        }
-        out.push(b']');
-    }
-
-    pub fn opt_f64s(out: &mut Vec<u8>, values: &[Option<f64>]) {
-        out.reserve(values.len() * ROOM + 2);
-        out.push(b'[');
-        for (i, v) in values.iter().enumerate() {
-            if i > 0 {
-                out.push(b',');
-            }
-            match *v {
-                // SAFETY: within the room reserved for the array.
-                Some(v) => unsafe { push_f64(out, v) },
-                None => out.extend_from_slice(b"null"),
-            }
-        }
-        out.push(b']');
-    }
-
-    /// `[[..],[..]]` from rows.
-    pub fn rows<R: AsRef<[f64]>>(out: &mut Vec<u8>, mut rows: impl Iterator<Item = R>) {
-        out.push(b'[');
-        if let Some(first) = rows.next() {
-            // Room for all rows of the first one's length at once.
-            out.reserve((rows.size_hint().0 + 1) * (first.as_ref().len() * ROOM + 3));
-            f64s(out, first.as_ref());
-        }
-        for row in rows {
-            out.push(b',');
-            f64s(out, row.as_ref());
-        }
-        out.push(b']');
-    }
-
-    pub fn opt_rows(out: &mut Vec<u8>, rows: &[Vec<Option<f64>>]) {
-        out.push(b'[');
-        for (i, row) in rows.iter().enumerate() {
-            if i > 0 {
-                out.push(b',');
-            }
-            opt_f64s(out, row);
-        }
-        out.push(b']');
-    }
-
-    #[cfg(test)]
-    mod tests {
-        use super::*;
-
-        #[test]
-        fn the_bytes_serde_json_writes() {
-            let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
-            let mut next = || {
-                rng ^= rng << 13;
-                rng ^= rng >> 7;
-                rng ^= rng << 17;
-                rng
-            };
-            let mut values: Vec<f64> = (0..2000).map(|_| f64::from_bits(next())).collect();
-            values.extend((0..2000).map(|_| (next() as f64 / u64::MAX as f64 - 0.5) * 1e3));
-            values.extend([0.0, -0.0, 1.0, -1.0, 1e-300, 5e-324, f64::MAX, f64::MIN, f64::NAN, f64::INFINITY]);
-            values.extend([f64::NEG_INFINITY, 0.1, 1e21, 1e22, 123456789012345680.0, 1.5e-7]);
-            let mut out = Vec::new();
-            f64s(&mut out, &values);
-            assert_eq!(out, serde_json::to_vec(&values).unwrap());
-            let opts: Vec<Option<f64>> = values.iter().map(|&v| (v.to_bits() % 3 != 0).then_some(v)).collect();
-            let mut out = Vec::new();
-            opt_f64s(&mut out, &opts);
-            assert_eq!(out, serde_json::to_vec(&opts).unwrap());
-            let table: Vec<Vec<Option<f64>>> = opts.chunks(7).map(<[_]>::to_vec).collect();
-            let mut out = Vec::new();
-            opt_rows(&mut out, &table);
-            assert_eq!(out, serde_json::to_vec(&table).unwrap());
-            let rows: Vec<&[f64]> = values.chunks(6).collect();
-            let mut out = Vec::new();
-            super::rows(&mut out, rows.iter());
-            assert_eq!(out, serde_json::to_vec(&rows).unwrap());
-            for empty in [&[][..], &[0.5][..]] {
-                let mut out = Vec::new();
-                f64s(&mut out, empty);
-                assert_eq!(out, serde_json::to_vec(empty).unwrap());
-            }
-            let mut out = Vec::new();
-            super::rows::<&[f64]>(&mut out, std::iter::empty());
-            assert_eq!(out, b"[]");
+            let mut json = Vec::with_capacity(4096);
+            serde_json::to_writer(&mut json, value).ok()?;
+            let json = String::from_utf8(json).ok()?;
+            // SAFETY: `json` is serde_json's own compact output for one value, which is what
+            // the function asks for (no whitespace around it); debug builds check it again.
+            // `to_raw_value` would check in release builds too, by parsing the ~10 kB of every
+            // series again (as much as writing it).
+            written.push((key, unsafe { RawValue::from_string_unchecked(json) }));
+            Some(written.len() - 1)
+        });
+        if let Some(i) = found {
+            // Writing raw JSON does not come back here, so the borrow is the only one.
+            return WRITTEN.with_borrow(|w| w.as_ref().expect("inside write_json")[i].1.serialize(s));
         }
     }
-}
-
-/// `serialize_with` for an array of numbers (written by [`numbers`] in compact JSON).
-fn ser_f64s<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
-    fast(v, |out| numbers::f64s(out, v), s)
-}
-
-/// `serialize_with` for rows of three numbers.
-fn ser_vec3s<S: Serializer>(v: &[[f64; 3]], s: S) -> Result<S::Ok, S::Error> {
-    fast(v, |out| numbers::rows(out, v.iter()), s)
-}
-
-/// `serialize_with` for rows of optional numbers.
-fn ser_opt_rows<S: Serializer>(v: &[Vec<Option<f64>>], s: S) -> Result<S::Ok, S::Error> {
-    fast(v, |out| numbers::opt_rows(out, v), s)
+    value.serialize(s)
 }
 
 /// One method's answer.
@@ -732,7 +537,6 @@ pub struct MethodResultEntry {
 pub struct GlobalEntry {
     /// The rotation about the beam per point, rad, unwrapped (continuous along the path; the
     /// pose turned by it about its own z axis is what the joints reach). As many as `joints`.
-    #[serde(serialize_with = "ser_f64s")]
     pub angle: Vec<f64>,
     /// The closed-form branch per point.
     pub branch: Vec<ConfigurationRequest>,
@@ -757,12 +561,10 @@ pub struct GlobalEntry {
 #[derive(Clone, Debug, Serialize, ToSchema)]
 pub struct GlobalMapEntry {
     /// The sampled rotations about the beam, rad, in [0, 2π).
-    #[serde(serialize_with = "ser_f64s")]
     pub angles: Vec<f64>,
     /// Per point, per angle: the cheapest feasible node's cost over the branches; null where
     /// none is feasible.
     #[schema(value_type = Vec<Vec<Option<f64>>>)]
-    #[serde(serialize_with = "ser_opt_rows")]
     pub cost: Vec<Vec<Option<f64>>>,
 }
 
