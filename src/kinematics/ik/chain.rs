@@ -117,14 +117,20 @@ impl Chain {
         let r = &before.rotation;
         let (x, y, z) = (r.column(0), r.column(1), r.column(2));
         if let Some(l) = &self.dh[i + 1] {
-            // Rz(a + o) Tz(d) Tx(a) Rx(α).
-            let t = a.plus(l.offset);
+            // Rz(a + o) Tz(d) Tx(a) Rx(α); a zero offset and a twist of a quarter or half turn
+            // (every arm's DH table has them) skip their products.
+            let t = if l.zero_offset { a } else { a.plus(l.offset) };
             let x1 = x * t.cos + y * t.sin;
             let y1 = y * t.cos - x * t.sin;
-            let y2 = y1 * l.cos_alpha + z * l.sin_alpha;
-            let z2 = z * l.cos_alpha - y1 * l.sin_alpha;
+            let (y2, z2) = match l.twist {
+                Twist::Zero => (y1, z.into_owned()),
+                Twist::Quarter => (z.into_owned(), -y1),
+                Twist::MinusQuarter => (-z, y1),
+                Twist::Half => (-y1, -z),
+                Twist::General => (y1 * l.cos_alpha + z * l.sin_alpha, z * l.cos_alpha - y1 * l.sin_alpha),
+            };
             let translation = before.translation + x1 * l.a + z * l.d;
-            return Pose::new(Matrix3::from_columns(&[x1, y2, z2.into_owned()]), translation);
+            return Pose::new(Matrix3::from_columns(&[x1, y2, z2]), translation);
         }
         let x1 = x * a.cos + y * a.sin;
         let y1 = y * a.cos - x * a.sin;
@@ -177,10 +183,34 @@ impl Chain {
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct DhForm {
     offset: Angle,
+    /// Whether the offset is 0 (exactly, after snapping).
+    zero_offset: bool,
     d: f64,
     a: f64,
     cos_alpha: f64,
     sin_alpha: f64,
+    /// The twist α when it is a multiple of a quarter turn.
+    twist: Twist,
+}
+
+/// A DH twist α: 0, ±π/2, π (cos α and sin α exactly 0 or ±1), or any other.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Twist {
+    Zero,
+    Quarter,
+    MinusQuarter,
+    Half,
+    General,
+}
+
+/// `x` snapped to 0 or ±1 when within the rounding [`DhForm::of`] accepts.
+fn snap(x: f64) -> f64 {
+    for v in [0.0, 1.0, -1.0] {
+        if (x - v).abs() <= 1e-15 {
+            return v;
+        }
+    }
+    x
 }
 
 impl DhForm {
@@ -198,7 +228,25 @@ impl DhForm {
         if (t.translation.x - a * co).abs() > 1e-14 * scale || (t.translation.y - a * so).abs() > 1e-14 * scale {
             return None;
         }
-        Some(Self { offset: Angle { cos: co, sin: so }, d: t.translation.z, a, cos_alpha: ca, sin_alpha: sa })
+        // Snapped cosines and sines of 0 and quarter turns make the step's products exact
+        // copies (the snap is within the 1e-15 the form was accepted with).
+        let offset = match (snap(co), snap(so)) {
+            (c, s) if s == 0.0 && c.abs() == 1.0 => Angle { cos: c, sin: 0.0 },
+            (0.0, s) if s.abs() == 1.0 => Angle { cos: 0.0, sin: s },
+            _ => Angle { cos: co, sin: so },
+        };
+        let (cos_alpha, sin_alpha) = match (snap(ca), snap(sa)) {
+            (c, s) if (s == 0.0 && c.abs() == 1.0) || (c == 0.0 && s.abs() == 1.0) => (c, s),
+            _ => (ca, sa),
+        };
+        let twist = match (cos_alpha, sin_alpha) {
+            (1.0, 0.0) => Twist::Zero,
+            (0.0, 1.0) => Twist::Quarter,
+            (0.0, -1.0) => Twist::MinusQuarter,
+            (-1.0, 0.0) => Twist::Half,
+            _ => Twist::General,
+        };
+        Some(Self { offset, zero_offset: offset == Angle::ZERO, d: t.translation.z, a, cos_alpha, sin_alpha, twist })
     }
 }
 

@@ -59,6 +59,9 @@ pub struct Branch {
     pub configuration: Configuration,
     /// Which subproblems had a double or arbitrary root.
     pub degenerate: Degeneracy,
+    /// How many leading angles are those of the branch before it in the output (its
+    /// forward-kinematics prefix can be reused); 0 for the first.
+    pub shared: usize,
 }
 
 impl Default for Branch {
@@ -68,6 +71,7 @@ impl Default for Branch {
             q: [0.0; 6],
             configuration: Configuration::default(),
             degenerate: Degeneracy::default(),
+            shared: 0,
         }
     }
 }
@@ -147,6 +151,11 @@ pub struct FamilySolver {
     phi5: f64,
     /// Three parallel axes with h ⟂ h_5 ⟂ h_6 (every UR): q5's roots from a cross product.
     q5_separation: bool,
+    /// The same arms: −2β as an angle and in radians, β the angle about h_5 from h to h_6 at
+    /// q = 0. R_h(θ) R_5(θ5) R_6(θ6) = R_h(θ + π) R_5(−2β − θ5) R_6(θ6 + π) (a half turn about
+    /// h reverses h_5 and, turned by β, is one about h_6), so the second wrist root needs no
+    /// subproblem and no atan2.
+    wrist_turn: Option<(Angle, f64)>,
     /// Normalisers of the measures: |h_1 × h_2|, the elbow's two lever lengths, |h_4 × h_5|².
     shoulder_norm: f64,
     elbow_norm: f64,
@@ -248,6 +257,14 @@ impl FamilySolver {
             q5_separation: family == Family::ThreeParallel
                 && h[1].dot(&h[4]).abs() < 1e-12
                 && h[4].dot(&h[5]).abs() < 1e-12,
+            wrist_turn: (family == Family::ThreeParallel
+                && h[1].dot(&h[4]).abs() < 1e-12
+                && h[4].dot(&h[5]).abs() < 1e-12)
+                .then(|| {
+                    let beta = sp1(&h[4], &h[1], &h[5], 1e-12).angle;
+                    let turn = beta.plus(beta).negative();
+                    (turn, turn.radians())
+                }),
             shoulder_norm: n12.norm(),
             elbow_norm: elbow_norm.max(f64::MIN_POSITIVE),
             wrist_sin2: 1.0 - k45 * k45,
@@ -382,6 +399,7 @@ impl FamilySolver {
             if only.is_some_and(|c| c.shoulder != shoulder) {
                 continue;
             }
+            let at_shoulder = n;
             let q1 = a1.radians();
             // E_1⁻¹ W_t: where E_2 E_3 must carry W_0.
             let w = self.pivot1 + rotate(&h[0], a1.negative(), &d);
@@ -407,7 +425,8 @@ impl FamilySolver {
                 let (t6, tx) = (rotate(&h[1], a23.negative(), &u6), rotate(&h[1], a23.negative(), &ux));
                 let prefix = ([a1, a2, a3], [q1, a2.radians(), q3]);
                 let degenerate = Degeneracy { shoulder: s_deg, elbow: e_deg, wrist: false };
-                n = self.wrist(&t6, &tx, prefix, shoulder, elbow, degenerate, only, out, n);
+                let lead = usize::from(n > at_shoulder);
+                n = self.wrist(&t6, &tx, prefix, shoulder, elbow, degenerate, only, out, n, lead);
             }
         }
         if n == 0 { Err(first_error.unwrap_or(Unreachable::NoSolution)) } else { Ok(n) }
@@ -455,7 +474,7 @@ impl FamilySolver {
                 };
                 let degenerate = Degeneracy { shoulder: s_deg || s.degenerate, elbow: e_deg, wrist: false };
                 let prefix = ([a1, a2, a3], [a1.radians(), a2.radians(), q3s[e]]);
-                n = self.wrist(&back(&v6), &back(&vx), prefix, shoulder, elbow, degenerate, only, out, n);
+                n = self.wrist(&back(&v6), &back(&vx), prefix, shoulder, elbow, degenerate, only, out, n, 0);
             }
         }
         if n == 0 { Err(first_error.unwrap_or(Unreachable::NoSolution)) } else { Ok(n) }
@@ -476,8 +495,12 @@ impl FamilySolver {
         only: Option<Configuration>,
         out: &mut [Branch; 8],
         mut n: usize,
+        lead: usize,
     ) -> usize {
         let h = &self.h;
+        // The first branch shares `lead` angles with the one before it, the second the first's
+        // three.
+        let mut shared = lead;
         let target6 = *target6;
         if let Some(o) = &self.ortho_wrist {
             let t = &target6;
@@ -516,7 +539,9 @@ impl FamilySolver {
                         q: [q1, q2, q3, qs[0], qs[1], qs[2]],
                         configuration,
                         degenerate,
+                        shared,
                     };
+                    shared = 3;
                     n += 1;
                 }
                 return n;
@@ -562,7 +587,9 @@ impl FamilySolver {
                 q: [q1, q2, q3, wq[0], wq[1], wq[2]],
                 configuration,
                 degenerate: Degeneracy { wrist: w_deg, ..degenerate },
+                shared,
             };
+            shared = 3;
             n += 1;
         }
         n
@@ -588,6 +615,7 @@ impl FamilySolver {
             if only.is_some_and(|c| c.shoulder != shoulder) {
                 continue;
             }
+            let at_shoulder = n;
             let q1 = a1.radians();
             // R_2 ⋯ R_6 = R_h(θ2 + θ3 + θ4) R_5 R_6.
             let rr = a1.negative().rotation(&h[0]) * chain_t.rotation;
@@ -603,11 +631,8 @@ impl FamilySolver {
             let positive0 = sigma0 > 0.0 || (sigma0 == 0.0 && w_deg);
             let rrt_h = rr.transpose() * hh;
             let q5s = root_radians(self.phi5, &r5);
-            for ((a5, q5), positive) in r5.roots.into_iter().zip(q5s).zip([positive0, !positive0]) {
-                let wrist = if positive { Wrist::Positive } else { Wrist::Negative };
-                if only.is_some_and(|c| c.wrist != wrist) {
-                    continue;
-                }
+            // θ6 and θ2 + θ3 + θ4 of a wrist root.
+            let rest = |a5: Angle| {
                 let a6 = sp1(&h[5], &rrt_h, &rotate(&h[4], a5.negative(), &hh), 1e-12).angle;
                 let t234 = sp1(
                     &hh,
@@ -616,6 +641,28 @@ impl FamilySolver {
                     1e-12,
                 )
                 .angle;
+                (a6, t234)
+            };
+            let (a6, t234) = rest(r5.roots[0]);
+            let first = ([r5.roots[0], a6, t234], [q5s[0], a6.radians(), t234.radians()]);
+            let second = match self.wrist_turn {
+                // At a singular wrist both roots are the same representative.
+                _ if w_deg && r5.roots[0] == r5.roots[1] => first,
+                // h ⟂ h_5 ⟂ h_6: the mirror (θ5, θ6, θ) → (−2β − θ5, θ6 + π, θ + π).
+                Some((turn, turn_radians)) if !w_deg => (
+                    [turn.minus(r5.roots[0]), a6.flip(), t234.flip()],
+                    [wrap_to_pi(turn_radians - q5s[0]), wrap_to_pi(first.1[1] + PI), wrap_to_pi(first.1[2] + PI)],
+                ),
+                _ => {
+                    let (b6, u234) = rest(r5.roots[1]);
+                    ([r5.roots[1], b6, u234], [q5s[1], b6.radians(), u234.radians()])
+                }
+            };
+            for (([a5, a6, t234], [q5, q6, t234q]), positive) in [(first, positive0), (second, !positive0)] {
+                let wrist = if positive { Wrist::Positive } else { Wrist::Negative };
+                if only.is_some_and(|c| c.wrist != wrist) {
+                    continue;
+                }
                 // p_4 carried back through E_5⁻¹, E_6⁻¹, T T(0)⁻¹ and E_1⁻¹: where E_2 E_3 put it.
                 let mut y = p[4] + rotate(&h[4], a5.negative(), &(p[3] - p[4]));
                 y = p[5] + rotate(&h[5], a6.negative(), &(y - p[5]));
@@ -628,7 +675,6 @@ impl FamilySolver {
                         continue;
                     }
                 };
-                let (q6, t234q) = (a6.radians(), t234.radians());
                 let q3s = root_radians(self.phi3, &r3);
                 for ((a3, q3), (elbow, e_deg)) in r3.roots.into_iter().zip(q3s).zip(self.elbow_labels(&r3, sigma_s)) {
                     let configuration = Configuration { shoulder, elbow, wrist };
@@ -651,6 +697,8 @@ impl FamilySolver {
                         q: [q1, q2, q3, q4, q5, q6],
                         configuration,
                         degenerate: Degeneracy { shoulder: s_deg, elbow: e_deg, wrist: w_deg },
+                        // Only q1 is common to two branches of one shoulder.
+                        shared: usize::from(n > at_shoulder),
                     };
                     n += 1;
                 }

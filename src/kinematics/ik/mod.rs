@@ -126,6 +126,8 @@ pub struct InverseKinematics {
     classification: Classification,
     closed_form: Option<ClosedForm>,
     limits: [JointLimit; 6],
+    /// Whether every limit holds [−π, π]: no check needed for a closed-form value.
+    limits_hold_a_turn: bool,
     /// Refinement tolerance (Newton's method on the real arm).
     convergence: Convergence,
     /// What a closed-form branch must reach without refinement: the refinement tolerance, or
@@ -154,7 +156,9 @@ impl InverseKinematics {
         let limits = std::array::from_fn(|i| robot.joint_limits()[i]);
         let convergence = Convergence::refinement(chain.scale());
         let accept = Convergence { position: convergence.position.max(1e-13 * chain.scale()), ..convergence };
-        Ok(Self { chain, classification, closed_form, limits, convergence, accept })
+        let limits_hold_a_turn =
+            limits.iter().all(|l| l.lower <= -std::f64::consts::PI && l.upper >= std::f64::consts::PI);
+        Ok(Self { chain, classification, closed_form, limits, limits_hold_a_turn, convergence, accept })
     }
 
     /// The family, when the arm fits one (then [`Self::solve_all`] is closed form).
@@ -287,14 +291,9 @@ impl InverseKinematics {
     /// beyond tolerance.
     fn verify_all(&self, cf: &ClosedForm, target: &Pose, branches: &[Branch], out: &mut Solutions) {
         let mut prefix = [Pose::identity(); 6];
-        let mut previous: Option<&[Angle; 6]> = None;
-        for b in branches {
-            let mut shared = 0;
-            if let Some(p) = previous {
-                while shared < 5 && p[shared] == b.angles[shared] {
-                    shared += 1;
-                }
-            }
+        for (k, b) in branches.iter().enumerate() {
+            // The solver says how many leading angles repeat the previous branch's.
+            let shared = if k == 0 { 0 } else { b.shared.min(5) };
             for i in shared..6 {
                 prefix[i] = if i == 0 {
                     self.chain.step(self.chain.start(), 0, b.angles[0])
@@ -302,7 +301,6 @@ impl InverseKinematics {
                     self.chain.step(&prefix[i - 1], i, b.angles[i])
                 };
             }
-            previous = Some(&b.angles);
             let reached = prefix[5];
             let (position_error, orientation_error) = errors(target, &reached);
             let q = b.q;
@@ -313,7 +311,8 @@ impl InverseKinematics {
                     position_error,
                     orientation_error,
                     degenerate: b.degenerate,
-                    within_limits: within(&self.limits, &q),
+                    // The closed form's values lie in [−π, π].
+                    within_limits: self.limits_hold_a_turn || self.within(&q),
                 });
             } else if let Some(s) = self.refine(cf, target, b, q) {
                 out.push(s);
@@ -352,14 +351,13 @@ impl InverseKinematics {
     fn finish(&self, target: &Pose, configuration: Configuration, q: [f64; 6], degenerate: Degeneracy) -> IkSolution {
         let reached = self.chain.forward(&q);
         let (position_error, orientation_error) = errors(target, &reached);
-        IkSolution {
-            configuration,
-            q,
-            position_error,
-            orientation_error,
-            degenerate,
-            within_limits: within(&self.limits, &q),
-        }
+        IkSolution { configuration, q, position_error, orientation_error, degenerate, within_limits: self.within(&q) }
+    }
+
+    /// Whether every joint value is within its limit.
+    #[inline]
+    fn within(&self, q: &[f64; 6]) -> bool {
+        q.iter().zip(&self.limits).all(|(q, l)| l.contains(*q))
     }
 
     /// The geometric signs of the families' labels, for a configuration of an arm without a
@@ -397,10 +395,6 @@ fn errors(target: &Pose, reached: &Pose) -> (f64, f64) {
     let (x, y, z) = (d(2, 1) - d(1, 2), d(0, 2) - d(2, 0), d(1, 0) - d(0, 1));
     let cos = (d(0, 0) + d(1, 1) + d(2, 2) - 1.0) * 0.5;
     (p, angle_from((x * x + y * y + z * z).sqrt() * 0.5, cos))
-}
-
-fn within(limits: &[JointLimit; 6], q: &[f64; 6]) -> bool {
-    q.iter().zip(limits).all(|(q, l)| l.contains(*q))
 }
 
 /// How many of the solutions are different configurations modulo whole turns.
