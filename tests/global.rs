@@ -9,8 +9,8 @@ use laserkin::kinematics::pose::{angle_between, rot_z};
 use laserkin::kinematics::{InverseKinematics, JointLimit, Pose, Robot};
 use laserkin::path::{PointsPerSide, Polygon};
 use laserkin::solve::{SizeLimits, SolveError, SolveOutcome, SolveParams, SolveSpec, solve};
-use laserkin::solvers::global::{Edges, cheapest_path};
-use laserkin::solvers::{Flow, Method};
+use laserkin::solvers::global::{self, Edges, GlobalParams, cheapest_path};
+use laserkin::solvers::{Control, Flow, Method, Problem, StepReport, Stopped};
 use laserkin::warning::WarningCode;
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -276,4 +276,75 @@ fn an_impossible_job_names_its_first_infeasible_point() {
     assert!(warned(&out, WarningCode::GlobalInfeasible, Method::Global));
     assert_eq!(g.joints.len(), first);
     assert_eq!(out.result(Method::ClosedLoop).unwrap().joints.len(), out.path.len());
+}
+
+// --- threads -----------------------------------------------------------------------------------
+
+/// What the global method gives on `params` with `threads` threads: the run, the report, and
+/// the forward pass's per-point progress (index, cheapest cost's bits, nodes reached, joints'
+/// bits).
+type Traced = (laserkin::solvers::Run, global::GlobalReport, Vec<(usize, Option<u64>, Option<usize>, Vec<u64>)>);
+
+fn global_with_threads(
+    params: &SolveParams,
+    angles: usize,
+    threads: usize,
+    deadline: Option<std::time::Instant>,
+) -> Result<Traced, Stopped> {
+    let spec = SolveSpec::new(params.clone(), &SizeLimits::default()).unwrap();
+    let p = spec.params();
+    let path = spec.path().build();
+    let geometry = InverseKinematics::new(&p.robot).unwrap();
+    let problem = Problem { robot: &p.robot, geometry: Some(&geometry), path: &path };
+    let mut seen = Vec::new();
+    let mut go = |r: &StepReport| {
+        seen.push((
+            r.index,
+            r.global_cost.map(f64::to_bits),
+            r.global_nodes,
+            r.q.iter().map(|x| x.to_bits()).collect(),
+        ));
+        Flow::Continue
+    };
+    let g = GlobalParams { angles, ..GlobalParams::default() };
+    let (run, report) = global::run_with_threads(
+        &problem,
+        &g,
+        &p.closed_loop,
+        &p.thresholds,
+        &mut Control::new(&mut go, deadline),
+        threads,
+    )?;
+    Ok((run, report, seen))
+}
+
+fn bits(run: &laserkin::solvers::Run) -> Vec<u64> {
+    run.joints.iter().flatten().map(|x| x.to_bits()).collect()
+}
+
+#[test]
+fn one_thread_and_several_give_the_same_result_bit_for_bit() {
+    let circle = limited(circle_around_the_base(nozzle()), 5, JointLimit { lower: -PI, upper: PI });
+    for (params, angles) in [(nozzle(), 12), (circle, 8)] {
+        let (run1, report1, seen1) = global_with_threads(&params, angles, 1, None).unwrap();
+        assert!(report1.first_infeasible.is_none() && run1.joints.len() > 100);
+        assert_eq!(seen1.len(), run1.joints.len(), "one progress report per point");
+        for threads in [2, 3] {
+            let (run, report, seen) = global_with_threads(&params, angles, threads, None).unwrap();
+            assert_eq!(bits(&run), bits(&run1), "{threads} threads");
+            assert_eq!(run, run1);
+            assert_eq!(report.total_cost.to_bits(), report1.total_cost.to_bits());
+            assert_eq!(report, report1);
+            assert_eq!(seen, seen1, "the forward pass's progress, {threads} threads");
+        }
+    }
+}
+
+#[test]
+fn a_past_deadline_stops_every_thread_count() {
+    let past = std::time::Instant::now();
+    for threads in [1, 2] {
+        let got = global_with_threads(&nozzle(), 12, threads, Some(past));
+        assert!(matches!(got, Err(Stopped::Deadline)), "{threads} threads");
+    }
 }

@@ -29,6 +29,9 @@
 //! angle within each run of one branch, kept only if every point stays feasible) and each point
 //! polished by Newton steps of the task error to the closed loop's tolerance.
 
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
+
 use nalgebra::{DVector, Matrix3};
 
 use super::closed_loop::ClosedLoopParams;
@@ -154,6 +157,31 @@ pub trait Edges {
     /// Calls `f(source, cost)` for every allowed edge from layer `layer − 1` into node `target`
     /// of layer `layer`.
     fn sources(&self, layer: usize, target: usize, f: &mut dyn FnMut(usize, f64));
+
+    /// One layer of the forward pass: for every target `t` of `layer` with a finite
+    /// `node_cost[t]`, the cheapest `cost[s] + edge` over its sources (the first source in
+    /// [`Self::sources`]' order on a tie) into `from[t]`, and that plus `node_cost[t]` into
+    /// `next[t]`; targets without a source are left untouched. An implementation may share the
+    /// targets out among threads but must give exactly this.
+    fn relax(&self, layer: usize, cost: &[f64], node_cost: &[f64], next: &mut [f64], from: &mut [u32]) {
+        for (t, &c) in node_cost.iter().enumerate() {
+            if !c.is_finite() {
+                continue;
+            }
+            let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
+            self.sources(layer, t, &mut |s, e| {
+                let total = cost[s] + e;
+                if total < best {
+                    best = total;
+                    arg = s as u32;
+                }
+            });
+            if arg != u32::MAX {
+                next[t] = best + c;
+                from[t] = arg;
+            }
+        }
+    }
 }
 
 /// What the forward pass reports per layer: (layer, the cheapest accumulated cost there and its
@@ -194,23 +222,7 @@ pub fn cheapest_path(
     for (layer, nodes) in node_cost.iter().enumerate().skip(1) {
         let mut next = vec![f64::INFINITY; nodes.len()];
         let mut from = vec![u32::MAX; nodes.len()];
-        for (t, &c) in nodes.iter().enumerate() {
-            if !c.is_finite() {
-                continue;
-            }
-            let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
-            edges.sources(layer, t, &mut |s, e| {
-                let total = cost[s] + e;
-                if total < best {
-                    best = total;
-                    arg = s as u32;
-                }
-            });
-            if arg != u32::MAX {
-                next[t] = best + c;
-                from[t] = arg;
-            }
-        }
+        edges.relax(layer, &cost, nodes, &mut next, &mut from);
         let (best, reached) = summary(&next);
         progress(layer, best, reached)?;
         if reached == 0 {
@@ -333,6 +345,8 @@ struct Graph<'a> {
     /// Whether a branch change is allowed into layer i (neither i − 1 nor i is a cut point).
     branch_change: Vec<bool>,
     motion: f64,
+    /// Threads per layer of the forward pass.
+    threads: usize,
     _path: std::marker::PhantomData<&'a ()>,
 }
 
@@ -359,6 +373,55 @@ impl Edges for Graph<'_> {
     /// the blocks whose bounding box comes within the steps of the target are checked one by
     /// one. Exact: each test is a necessary condition of an edge.
     fn sources(&self, layer: usize, target: usize, f: &mut dyn FnMut(usize, f64)) {
+        self.each_source(layer, target, f);
+    }
+
+    /// [`Edges::relax`] with the same sources and the same order, each target's search
+    /// inlined, the targets cut into one contiguous share per thread.
+    fn relax(&self, layer: usize, cost: &[f64], node_cost: &[f64], next: &mut [f64], from: &mut [u32]) {
+        let share = |first: usize, next: &mut [f64], from: &mut [u32]| {
+            for (k, (nx, fr)) in next.iter_mut().zip(from.iter_mut()).enumerate() {
+                let t = first + k;
+                let c = node_cost[t];
+                if !c.is_finite() {
+                    continue;
+                }
+                let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
+                self.each_source(layer, t, |s, e| {
+                    let total = cost[s] + e;
+                    if total < best {
+                        best = total;
+                        arg = s as u32;
+                    }
+                });
+                if arg != u32::MAX {
+                    *nx = best + c;
+                    *fr = arg;
+                }
+            }
+        };
+        let threads = self.threads.min(node_cost.len() / TARGETS_PER_THREAD).max(1);
+        if threads == 1 {
+            share(0, next, from);
+            return;
+        }
+        let chunk = node_cost.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            let share = &share;
+            let mut parts = next.chunks_mut(chunk).zip(from.chunks_mut(chunk));
+            let (next0, from0) = parts.next().expect("a non-empty layer");
+            for (k, (nx, fr)) in parts.enumerate() {
+                s.spawn(move || share((k + 1) * chunk, nx, fr));
+            }
+            share(0, next0, from0);
+        });
+    }
+}
+
+impl Graph<'_> {
+    /// Calls `f(source, cost)` for every edge into `target` of `layer` (see [`Edges::sources`]).
+    #[inline(always)]
+    fn each_source(&self, layer: usize, target: usize, mut f: impl FnMut(usize, f64)) {
         let (prev, here) = (&self.layers[layer - 1], &self.layers[layer]);
         let b = &here.nodes[target];
         let branches = if self.branch_change[layer] { 0..8 } else { b.branch as usize..b.branch as usize + 1 };
@@ -440,57 +503,53 @@ fn rotated(target: &Pose, turn: &Matrix3<f64>) -> Pose {
     Pose::new(target.rotation * turn, target.translation)
 }
 
-/// Runs the global method.
-pub fn run(
-    problem: &Problem,
-    params: &GlobalParams,
-    closed_loop: &ClosedLoopParams,
-    thresholds: &SingularityThresholds,
-    control: &mut Control,
-) -> Result<(Run, GlobalReport), Stopped> {
-    let (robot, path) = (problem.robot, problem.path);
-    let geometry = problem.geometry.expect("global runs only with a closed form");
-    let n = path.len();
-    let limits = robot.joint_limits();
-    let a = params.angles.max(1);
-    let da = std::f64::consts::TAU / a as f64;
-    let grid: Vec<f64> = (0..a).map(|j| j as f64 * da).collect();
-    let turns: Vec<Matrix3<f64>> = grid.iter().map(|&g| rot_z(g)).collect();
-    let damping = Damping::none();
+/// The most threads [`run`] uses.
+pub const MAX_THREADS: usize = 8;
 
-    // Largest joint steps.
-    let mut step = [JOINT_JUMP; 6];
-    if let Some(v) = robot.velocity_limits() {
-        for k in 0..6 {
-            step[k] = v[k] * path.dt + da;
-        }
-    }
+/// Path points a thread of the node phase takes at a time.
+const POINTS_PER_TAKE: usize = 4;
 
-    // Nodes.
-    let mut state = Evaluation::new(robot);
-    let mut reps = Vec::with_capacity(MAX_REPRESENTATIVES);
-    let mut layers = Vec::with_capacity(n);
-    let mut total_nodes = 0usize;
-    let mut feasible = 0usize;
-    for i in 0..n {
-        control.check_deadline()?;
+/// Target nodes per thread below which a layer of the forward pass stays on one thread (a
+/// thread costs about as much as a few dozen targets).
+const TARGETS_PER_THREAD: usize = 128;
+
+/// One point's layer as a thread of the node phase leaves it: (point, layer, feasible pairs).
+type Taken = (usize, Layer, usize);
+
+/// The node phase: per path point, every branch at every angle, kept when inside the limits
+/// and clear of the singularities, then indexed for the edge search.
+struct NodePhase<'a> {
+    problem: &'a Problem<'a>,
+    geometry: &'a InverseKinematics,
+    thresholds: &'a SingularityThresholds,
+    turns: &'a [Matrix3<f64>],
+    step: [f64; 6],
+}
+
+impl NodePhase<'_> {
+    /// The layer of point `i` and its feasible (angle, branch) pairs.
+    fn layer(&self, i: usize, state: &mut Evaluation, reps: &mut Vec<[f64; 6]>) -> (Layer, usize) {
+        let (robot, geometry, path) = (self.problem.robot, self.geometry, self.problem.path);
+        let limits = robot.joint_limits();
+        let damping = Damping::none();
         let (target, beam) = (&path.poses[i], &path.beams[i]);
         let mut nodes = Vec::new();
-        for (j, turn) in turns.iter().enumerate() {
+        let mut feasible = 0usize;
+        for (j, turn) in self.turns.iter().enumerate() {
             let Ok(solutions) = geometry.solve_all(&rotated(target, turn)) else { continue };
             for s in solutions.iter() {
                 if s.degenerate.any() {
                     continue;
                 }
-                representatives(&s.q, limits, &mut reps);
+                representatives(&s.q, limits, reps);
                 let mut evaluated = false;
                 feasible += usize::from(!reps.is_empty());
-                for q in &reps {
+                for q in reps.iter() {
                     if !evaluated {
                         // Whole turns change neither the pose nor the Jacobian.
                         state.update(robot, q, beam, &damping);
                         evaluated = true;
-                        if state.manipulability <= 0.0 || !clear_of_singularities(geometry, &state, thresholds) {
+                        if state.manipulability <= 0.0 || !clear_of_singularities(geometry, state, self.thresholds) {
                             feasible -= 1;
                             break;
                         }
@@ -504,11 +563,110 @@ pub fn run(
                 }
             }
         }
-        total_nodes += a * 8;
         let mut layer = Layer { nodes, sorted: Vec::new() };
-        layer.index(&step);
-        layers.push(layer);
+        layer.index(&self.step);
+        (layer, feasible)
     }
+
+    /// Every point's layer, in order, and the feasible pairs over all points: the points are
+    /// taken [`POINTS_PER_TAKE`] at a time by `threads` threads; each looks at the deadline
+    /// before each point and stops the others through a shared flag.
+    fn layers(&self, threads: usize, deadline: Option<Instant>) -> Result<(Vec<Layer>, usize), Stopped> {
+        let n = self.problem.path.len();
+        let next = AtomicUsize::new(0);
+        let stop = AtomicBool::new(false);
+        let work = || -> Result<Vec<Taken>, Stopped> {
+            let mut state = Evaluation::new(self.problem.robot);
+            let mut reps = Vec::with_capacity(MAX_REPRESENTATIVES);
+            let mut out = Vec::new();
+            loop {
+                let first = next.fetch_add(POINTS_PER_TAKE, Ordering::Relaxed);
+                if first >= n {
+                    return Ok(out);
+                }
+                for i in first..(first + POINTS_PER_TAKE).min(n) {
+                    if stop.load(Ordering::Relaxed) || deadline.is_some_and(|d| Instant::now() >= d) {
+                        stop.store(true, Ordering::Relaxed);
+                        return Err(Stopped::Deadline);
+                    }
+                    let (layer, feasible) = self.layer(i, &mut state, &mut reps);
+                    out.push((i, layer, feasible));
+                }
+            }
+        };
+        let threads = threads.clamp(1, n.div_ceil(POINTS_PER_TAKE).max(1));
+        let parts: Vec<Result<Vec<Taken>, Stopped>> = if threads == 1 {
+            vec![work()]
+        } else {
+            std::thread::scope(|s| {
+                let work = &work;
+                let others: Vec<_> = (1..threads).map(|_| s.spawn(work)).collect();
+                let mut parts = vec![work()];
+                parts.extend(others.into_iter().map(|h| h.join().expect("a node-phase thread panicked")));
+                parts
+            })
+        };
+        let mut all = Vec::with_capacity(n);
+        for part in parts {
+            all.extend(part?);
+        }
+        all.sort_unstable_by_key(|p| p.0);
+        let feasible = all.iter().map(|p| p.2).sum();
+        Ok((all.into_iter().map(|p| p.1).collect(), feasible))
+    }
+}
+
+/// The threads [`run`] uses: the machine's parallelism, at most [`MAX_THREADS`].
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, MAX_THREADS)
+}
+
+/// Runs the global method on [`default_threads`] threads.
+pub fn run(
+    problem: &Problem,
+    params: &GlobalParams,
+    closed_loop: &ClosedLoopParams,
+    thresholds: &SingularityThresholds,
+    control: &mut Control,
+) -> Result<(Run, GlobalReport), Stopped> {
+    run_with_threads(problem, params, closed_loop, thresholds, control, default_threads())
+}
+
+/// Runs the global method with the node phase (closed form, evaluation, index per path point)
+/// and each layer of the forward pass shared out among `threads` threads (at least one; the
+/// calling thread is one of them). The result is the same for any count: every point and every
+/// target node is computed by the same code whichever thread takes it, and the results are put
+/// back in order.
+pub fn run_with_threads(
+    problem: &Problem,
+    params: &GlobalParams,
+    closed_loop: &ClosedLoopParams,
+    thresholds: &SingularityThresholds,
+    control: &mut Control,
+    threads: usize,
+) -> Result<(Run, GlobalReport), Stopped> {
+    let threads = threads.max(1);
+    let (robot, path) = (problem.robot, problem.path);
+    let geometry = problem.geometry.expect("global runs only with a closed form");
+    let n = path.len();
+    let limits = robot.joint_limits();
+    let a = params.angles.max(1);
+    let da = std::f64::consts::TAU / a as f64;
+    let grid: Vec<f64> = (0..a).map(|j| j as f64 * da).collect();
+    let turns: Vec<Matrix3<f64>> = grid.iter().map(|&g| rot_z(g)).collect();
+
+    // Largest joint steps.
+    let mut step = [JOINT_JUMP; 6];
+    if let Some(v) = robot.velocity_limits() {
+        for k in 0..6 {
+            step[k] = v[k] * path.dt + da;
+        }
+    }
+
+    // Nodes, the points shared out among the threads.
+    let nodes = NodePhase { problem, geometry, thresholds, turns: &turns, step };
+    let (layers, feasible) = nodes.layers(threads, control.deadline())?;
+    let total_nodes = n * a * 8;
     let m_ref = layers.iter().flat_map(|l| l.nodes.iter().map(|n| n.manipulability)).fold(0.0, f64::max);
     let w = params.weights;
     let node_cost: Vec<Vec<f64>> = layers
@@ -549,6 +707,7 @@ pub fn run(
         reach: step.map(|s| s * (1.0 + 1e-9)),
         branch_change,
         motion: w.motion,
+        threads,
         _path: std::marker::PhantomData,
     };
 
@@ -639,6 +798,7 @@ pub fn run(
     let mut joints = JointPath::with_capacity(robot.dof(), count);
     let mut per_step = PerStep::with_capacity(count, true);
     let damping = Damping::for_robot(robot);
+    let mut state = Evaluation::new(robot);
     let mut unconverged = 0usize;
     for (i, q0) in joints_q.iter().enumerate() {
         let (target, beam) = (&path.poses[i], &path.beams[i]);
@@ -808,7 +968,8 @@ mod tests {
             layers.iter_mut().for_each(|l| l.index(&step));
             let branch_change = (0..layers_n).map(|_| rng.gen_bool(0.5)).collect();
             let reach = step.map(|s| s * (1.0 + 1e-9));
-            let graph = Graph { layers, step, reach, branch_change, motion: 1.3, _path: std::marker::PhantomData };
+            let graph =
+                Graph { layers, step, reach, branch_change, motion: 1.3, threads: 1, _path: std::marker::PhantomData };
             for layer in 1..layers_n {
                 for t in 0..graph.layers[layer].nodes.len() {
                     let mut got = Vec::new();

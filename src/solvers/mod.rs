@@ -221,6 +221,11 @@ impl<'a> Control<'a> {
         }
     }
 
+    /// The deadline, for work split over threads (which cannot share the callback).
+    pub fn deadline(&self) -> Option<Instant> {
+        self.deadline
+    }
+
     /// `Err` once the deadline has passed.
     pub fn check_deadline(&self) -> Result<(), Stopped> {
         match self.deadline {
