@@ -37,7 +37,8 @@ use nalgebra::{DVector, Matrix3};
 use super::closed_loop::ClosedLoopParams;
 use super::differential::{Damping, Evaluation, task_error};
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
-use crate::kinematics::angles::{unwrap_towards, wrap_to_pi};
+use crate::kinematics::angles::{angle_from, unwrap_towards, wrap_to_pi};
+use crate::kinematics::ik::families::Branch;
 use crate::kinematics::pose::rot_z;
 use crate::kinematics::{Configuration, InverseKinematics, JointLimit, Pose, Robot, SingularityThresholds};
 use crate::path::trajectory::MoveKind;
@@ -498,6 +499,18 @@ fn clear_of_singularities(
     geometry.singularity(&state.reached, &state.jacobian).is_none_or(|s| s.near(thresholds).is_empty())
 }
 
+/// Position error (mm) and the rotation angle of R_targetᵀ R (rad) of a reached pose: the
+/// trace and skew part of R_targetᵀ R from dot products of columns, as the closed form's check.
+#[inline]
+fn pose_errors(target: &Pose, reached: &Pose) -> (f64, f64) {
+    let p = (reached.translation - target.translation).norm();
+    let (t, r) = (&target.rotation.data.0, &reached.rotation.data.0);
+    let d = |i: usize, j: usize| t[i][0] * r[j][0] + t[i][1] * r[j][1] + t[i][2] * r[j][2];
+    let (x, y, z) = (d(2, 1) - d(1, 2), d(0, 2) - d(2, 0), d(1, 0) - d(0, 1));
+    let cos = (d(0, 0) + d(1, 1) + d(2, 2) - 1.0) * 0.5;
+    (p, angle_from((x * x + y * y + z * z).sqrt() * 0.5, cos))
+}
+
 /// The pose of point `target` turned by `angle` about its beam (the tool z axis).
 fn rotated(target: &Pose, turn: &Matrix3<f64>) -> Pose {
     Pose::new(target.rotation * turn, target.translation)
@@ -524,10 +537,18 @@ struct NodePhase<'a> {
     thresholds: &'a SingularityThresholds,
     turns: &'a [Matrix3<f64>],
     step: [f64; 6],
+    /// Every branch verified by the closed form's own forward kinematics (`solve_all`), for
+    /// the test of the unverified path.
+    verified: bool,
 }
 
 impl NodePhase<'_> {
-    /// The layer of point `i` and its feasible (angle, branch) pairs.
+    /// The layer of point `i` and its feasible (angle, branch) pairs. The closed form's
+    /// branches are taken unverified where the arm allows ([`InverseKinematics::solve_all_unverified`]):
+    /// the evaluation's forward kinematics is the check, a branch beyond the closed form's
+    /// acceptance goes to the verified [`InverseKinematics::solve`] (refined or dropped there,
+    /// as by `solve_all`), and one outside the limits, never evaluated, is checked by the
+    /// closed form's own forward kinematics. The nodes are those of `solve_all` (tested).
     fn layer(&self, i: usize, state: &mut Evaluation, reps: &mut Vec<[f64; 6]>) -> (Layer, usize) {
         let (robot, geometry, path) = (self.problem.robot, self.geometry, self.problem.path);
         let limits = robot.joint_limits();
@@ -535,31 +556,61 @@ impl NodePhase<'_> {
         let (target, beam) = (&path.poses[i], &path.beams[i]);
         let mut nodes = Vec::new();
         let mut feasible = 0usize;
-        for (j, turn) in self.turns.iter().enumerate() {
-            let Ok(solutions) = geometry.solve_all(&rotated(target, turn)) else { continue };
-            for s in solutions.iter() {
-                if s.degenerate.any() {
-                    continue;
+        let mut branches = [Branch::default(); 8];
+        // One verified solution: its representatives, evaluated once (whole turns change
+        // neither the pose nor the Jacobian), kept when clear of the singularities.
+        let mut add = |q: &[f64; 6],
+                       configuration: Configuration,
+                       j: usize,
+                       state: &mut Evaluation,
+                       reps: &mut Vec<[f64; 6]>,
+                       evaluated: bool| {
+            if !evaluated {
+                representatives(q, limits, reps);
+                if reps.is_empty() {
+                    return;
                 }
-                representatives(&s.q, limits, reps);
-                let mut evaluated = false;
-                feasible += usize::from(!reps.is_empty());
-                for q in reps.iter() {
-                    if !evaluated {
-                        // Whole turns change neither the pose nor the Jacobian.
-                        state.update(robot, q, beam, &damping);
-                        evaluated = true;
-                        if state.manipulability <= 0.0 || !clear_of_singularities(geometry, state, self.thresholds) {
-                            feasible -= 1;
-                            break;
-                        }
+                state.update(robot, &reps[0], beam, &damping);
+            }
+            if state.manipulability <= 0.0 || !clear_of_singularities(geometry, state, self.thresholds) {
+                return;
+            }
+            feasible += 1;
+            let branch = branch_index(configuration);
+            nodes.extend(reps.iter().map(|q| Node {
+                q: *q,
+                angle: j as u16,
+                branch,
+                manipulability: state.manipulability,
+            }));
+        };
+        for (j, turn) in self.turns.iter().enumerate() {
+            let pose = rotated(target, turn);
+            let unverified = if self.verified { None } else { geometry.solve_all_unverified(&pose, &mut branches) };
+            let Some((count, position, orientation)) = unverified else {
+                let Ok(solutions) = geometry.solve_all(&pose) else { continue };
+                for s in solutions.iter().filter(|s| !s.degenerate.any()) {
+                    add(&s.q, s.configuration, j, state, reps, false);
+                }
+                continue;
+            };
+            for b in branches[..count].iter().filter(|b| !b.degenerate.any()) {
+                representatives(&b.q, limits, reps);
+                let reached = if reps.is_empty() {
+                    geometry.chain().forward_angles(&b.angles)
+                } else {
+                    state.update(robot, &reps[0], beam, &damping);
+                    state.reached
+                };
+                let (p, o) = pose_errors(&pose, &reached);
+                if p <= position && o <= orientation {
+                    if !reps.is_empty() {
+                        add(&b.q, b.configuration, j, state, reps, true);
                     }
-                    nodes.push(Node {
-                        q: *q,
-                        angle: j as u16,
-                        branch: branch_index(s.configuration),
-                        manipulability: state.manipulability,
-                    });
+                } else if let Ok(s) = geometry.solve(&pose, b.configuration)
+                    && !s.degenerate.any()
+                {
+                    add(&s.q, s.configuration, j, state, reps, false);
                 }
             }
         }
@@ -664,7 +715,7 @@ pub fn run_with_threads(
     }
 
     // Nodes, the points shared out among the threads.
-    let nodes = NodePhase { problem, geometry, thresholds, turns: &turns, step };
+    let nodes = NodePhase { problem, geometry, thresholds, turns: &turns, step, verified: false };
     let (layers, feasible) = nodes.layers(threads, control.deadline())?;
     let total_nodes = n * a * 8;
     let m_ref = layers.iter().flat_map(|l| l.nodes.iter().map(|n| n.manipulability)).fold(0.0, f64::max);
@@ -998,6 +1049,54 @@ mod tests {
             }
         }
         assert!(checked.0 > 1000 && checked.1 > 2000, "{checked:?} targets and edges checked");
+    }
+
+    /// The unverified closed form, checked by the evaluation, keeps exactly the nodes of the
+    /// verified `solve_all`: on the bench task (the nozzle, 72 angles, every branch) and with a
+    /// joint 6 limit that leaves most branches outside (checked by the closed form's own forward
+    /// kinematics there).
+    #[test]
+    fn unverified_branches_give_the_nodes_of_verified_ik() {
+        use crate::solve::{SizeLimits, SolveParams, SolveSpec};
+        let mut nozzle = SolveParams::default_task();
+        nozzle.robot = nozzle.robot.with_tool(Pose::from_translation(nalgebra::Vector3::new(30.0, 0.0, 0.0)));
+        let mut limits = nozzle.robot.joint_limits().to_vec();
+        limits[5] = JointLimit { lower: -0.45, upper: 0.45 };
+        let tight = SolveParams { robot: nozzle.robot.clone().with_joint_limits(limits).unwrap(), ..nozzle.clone() };
+        for (params, angles, least) in [(nozzle, 72, 150_000), (tight, 24, 1_000)] {
+            let spec = SolveSpec::new(params, &SizeLimits::default()).unwrap();
+            let p = spec.params();
+            let path = spec.path().build();
+            let geometry = InverseKinematics::new(&p.robot).unwrap();
+            let problem = Problem { robot: &p.robot, geometry: Some(&geometry), path: &path };
+            let mut branches = [Branch::default(); 8];
+            assert!(geometry.solve_all_unverified(&path.poses[0], &mut branches).is_some());
+            let turns: Vec<Matrix3<f64>> =
+                (0..angles).map(|j| rot_z(j as f64 * std::f64::consts::TAU / angles as f64)).collect();
+            let phase = |verified| NodePhase {
+                problem: &problem,
+                geometry: &geometry,
+                thresholds: &p.thresholds,
+                turns: &turns,
+                step: [JOINT_JUMP; 6],
+                verified,
+            };
+            let (fast, fast_feasible) = phase(false).layers(1, None).unwrap();
+            let (slow, slow_feasible) = phase(true).layers(1, None).unwrap();
+            assert_eq!(fast_feasible, slow_feasible);
+            assert_eq!(fast.len(), slow.len());
+            let mut count = 0;
+            for (a, b) in fast.iter().zip(&slow) {
+                assert_eq!(a.nodes.len(), b.nodes.len());
+                for (x, y) in a.nodes.iter().zip(&b.nodes) {
+                    assert_eq!((x.angle, x.branch), (y.angle, y.branch));
+                    assert_eq!(x.q.map(f64::to_bits), y.q.map(f64::to_bits));
+                    assert_eq!(x.manipulability.to_bits(), y.manipulability.to_bits());
+                }
+                count += a.nodes.len();
+            }
+            assert!(count >= least, "{count} nodes");
+        }
     }
 
     #[test]

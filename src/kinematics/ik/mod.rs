@@ -222,6 +222,19 @@ impl InverseKinematics {
         Ok(out)
     }
 
+    /// Every closed-form branch of `target` into `out` as the family gives it, without the
+    /// forward-kinematics check of [`Self::solve_all`]: their count and the (position mm,
+    /// orientation rad) error within which `solve_all` takes a branch as it is (an empty set when
+    /// no subproblem has a solution). For callers that evaluate each branch anyway: keep those
+    /// within the bound, ask [`Self::solve`] for the others (refined or dropped there as in
+    /// `solve_all`). `None` for an arm without a closed form or only nearly ideal (every branch
+    /// refined): use `solve_all`.
+    pub fn solve_all_unverified(&self, target: &Pose, out: &mut [Branch; 8]) -> Option<(usize, f64, f64)> {
+        let cf = self.closed_form.as_ref().filter(|c| !c.refine)?;
+        let n = cf.solver.solve(target, None, out).unwrap_or(0);
+        Some((n, self.accept.position, self.accept.orientation))
+    }
+
     /// The one branch `configuration`, verified. For an arm without a closed form: the
     /// numerical solution with that label, if one was found.
     pub fn solve(&self, target: &Pose, configuration: Configuration) -> Result<IkSolution, Unreachable> {
