@@ -25,6 +25,12 @@
 //! necessary condition of an edge (on bounds widened by 1e-9, so rounding drops none): the
 //! pruning is exact.
 //!
+//! The closed form's branches are taken unverified and checked by the node evaluation's own
+//! forward kinematics (the nodes are those of the verified `solve_all`). The node phase (per
+//! path point) and each layer of the forward pass are shared out among threads; every point and
+//! target is computed by the same code on any thread, so the result does not depend on their
+//! number.
+//!
 //! The chosen profile is then smoothed (a few passes of a [1, 2, 1]/4 filter on the unwrapped
 //! angle within each run of one branch, kept only if every point stays feasible) and each point
 //! polished by Newton steps of the task error to the closed loop's tolerance.
@@ -325,7 +331,9 @@ impl Layer {
                 let spread = |k: usize| (whole.1[k] - whole.0[k]) / step[k];
                 let key = (0..6).max_by(|&a, &b| spread(a).total_cmp(&spread(b))).unwrap_or(0);
                 let mut pairs: Vec<(f64, u32)> = node.iter().map(|&n| (nodes[n as usize].q[key], n)).collect();
-                pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                // Stable, on node indices in increasing order: ties stay in index order. Along
+                // the angle the key runs in long monotone stretches, which a stable sort merges.
+                pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let node: Vec<u32> = pairs.iter().map(|p| p.1).collect();
                 let value = pairs.iter().map(|p| p.0).collect();
                 let boxes = node.chunks(BLOCK).map(|c| bounding_box(c.iter().map(|&n| &nodes[n as usize]))).collect();
@@ -355,9 +363,15 @@ impl Graph<'_> {
     /// The cost of the edge a → b, `None` when a joint steps further than its bound.
     #[inline]
     fn edge(&self, a: &Node, b: &Node) -> Option<f64> {
+        let d: [f64; 6] = std::array::from_fn(|k| (b.q[k] - a.q[k]).abs());
+        // First a necessary condition without divisions, all six joints at once: no joint
+        // beyond its widened bound (a step within the bound is within the widened one).
+        if (0..6).fold(false, |out, k| out | (d[k] > self.reach[k])) {
+            return None;
+        }
         let mut sum = 0.0;
-        for k in 0..6 {
-            let r = (b.q[k] - a.q[k]).abs() / self.step[k];
+        for (d, s) in d.iter().zip(&self.step) {
+            let r = d / s;
             if r > 1.0 {
                 return None;
             }
