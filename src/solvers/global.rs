@@ -363,15 +363,9 @@ impl Graph<'_> {
     /// The cost of the edge a → b, `None` when a joint steps further than its bound.
     #[inline]
     fn edge(&self, a: &Node, b: &Node) -> Option<f64> {
-        let d: [f64; 6] = std::array::from_fn(|k| (b.q[k] - a.q[k]).abs());
-        // First a necessary condition without divisions, all six joints at once: no joint
-        // beyond its widened bound (a step within the bound is within the widened one).
-        if (0..6).fold(false, |out, k| out | (d[k] > self.reach[k])) {
-            return None;
-        }
         let mut sum = 0.0;
-        for (d, s) in d.iter().zip(&self.step) {
-            let r = d / s;
+        for k in 0..6 {
+            let r = (b.q[k] - a.q[k]).abs() / self.step[k];
             if r > 1.0 {
                 return None;
             }
