@@ -25,16 +25,26 @@
 //! necessary condition of an edge (on bounds widened by 1e-9, so rounding drops none): the
 //! pruning is exact.
 //!
+//! The closed form's branches are taken unverified and checked by the node evaluation's own
+//! forward kinematics (the nodes are those of the verified `solve_all`). The node phase (per
+//! path point) and each layer of the forward pass are shared out among threads; every point and
+//! target is computed by the same code on any thread, so the result does not depend on their
+//! number.
+//!
 //! The chosen profile is then smoothed (a few passes of a [1, 2, 1]/4 filter on the unwrapped
 //! angle within each run of one branch, kept only if every point stays feasible) and each point
 //! polished by Newton steps of the task error to the closed loop's tolerance.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
 
 use nalgebra::{DVector, Matrix3};
 
 use super::closed_loop::ClosedLoopParams;
 use super::differential::{Damping, Evaluation, task_error};
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
-use crate::kinematics::angles::{unwrap_towards, wrap_to_pi};
+use crate::kinematics::angles::{angle_from, unwrap_towards, wrap_to_pi};
+use crate::kinematics::ik::families::Branch;
 use crate::kinematics::pose::rot_z;
 use crate::kinematics::{Configuration, InverseKinematics, JointLimit, Pose, Robot, SingularityThresholds};
 use crate::path::trajectory::MoveKind;
@@ -154,6 +164,31 @@ pub trait Edges {
     /// Calls `f(source, cost)` for every allowed edge from layer `layer − 1` into node `target`
     /// of layer `layer`.
     fn sources(&self, layer: usize, target: usize, f: &mut dyn FnMut(usize, f64));
+
+    /// One layer of the forward pass: for every target `t` of `layer` with a finite
+    /// `node_cost[t]`, the cheapest `cost[s] + edge` over its sources (the first source in
+    /// [`Self::sources`]' order on a tie) into `from[t]`, and that plus `node_cost[t]` into
+    /// `next[t]`; targets without a source are left untouched. An implementation may share the
+    /// targets out among threads but must give exactly this.
+    fn relax(&self, layer: usize, cost: &[f64], node_cost: &[f64], next: &mut [f64], from: &mut [u32]) {
+        for (t, &c) in node_cost.iter().enumerate() {
+            if !c.is_finite() {
+                continue;
+            }
+            let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
+            self.sources(layer, t, &mut |s, e| {
+                let total = cost[s] + e;
+                if total < best {
+                    best = total;
+                    arg = s as u32;
+                }
+            });
+            if arg != u32::MAX {
+                next[t] = best + c;
+                from[t] = arg;
+            }
+        }
+    }
 }
 
 /// What the forward pass reports per layer: (layer, the cheapest accumulated cost there and its
@@ -194,23 +229,7 @@ pub fn cheapest_path(
     for (layer, nodes) in node_cost.iter().enumerate().skip(1) {
         let mut next = vec![f64::INFINITY; nodes.len()];
         let mut from = vec![u32::MAX; nodes.len()];
-        for (t, &c) in nodes.iter().enumerate() {
-            if !c.is_finite() {
-                continue;
-            }
-            let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
-            edges.sources(layer, t, &mut |s, e| {
-                let total = cost[s] + e;
-                if total < best {
-                    best = total;
-                    arg = s as u32;
-                }
-            });
-            if arg != u32::MAX {
-                next[t] = best + c;
-                from[t] = arg;
-            }
-        }
+        edges.relax(layer, &cost, nodes, &mut next, &mut from);
         let (best, reached) = summary(&next);
         progress(layer, best, reached)?;
         if reached == 0 {
@@ -312,7 +331,9 @@ impl Layer {
                 let spread = |k: usize| (whole.1[k] - whole.0[k]) / step[k];
                 let key = (0..6).max_by(|&a, &b| spread(a).total_cmp(&spread(b))).unwrap_or(0);
                 let mut pairs: Vec<(f64, u32)> = node.iter().map(|&n| (nodes[n as usize].q[key], n)).collect();
-                pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                // Stable, on node indices in increasing order: ties stay in index order. Along
+                // the angle the key runs in long monotone stretches, which a stable sort merges.
+                pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let node: Vec<u32> = pairs.iter().map(|p| p.1).collect();
                 let value = pairs.iter().map(|p| p.0).collect();
                 let boxes = node.chunks(BLOCK).map(|c| bounding_box(c.iter().map(|&n| &nodes[n as usize]))).collect();
@@ -333,6 +354,8 @@ struct Graph<'a> {
     /// Whether a branch change is allowed into layer i (neither i − 1 nor i is a cut point).
     branch_change: Vec<bool>,
     motion: f64,
+    /// Threads per layer of the forward pass.
+    threads: usize,
     _path: std::marker::PhantomData<&'a ()>,
 }
 
@@ -359,6 +382,55 @@ impl Edges for Graph<'_> {
     /// the blocks whose bounding box comes within the steps of the target are checked one by
     /// one. Exact: each test is a necessary condition of an edge.
     fn sources(&self, layer: usize, target: usize, f: &mut dyn FnMut(usize, f64)) {
+        self.each_source(layer, target, f);
+    }
+
+    /// [`Edges::relax`] with the same sources and the same order, each target's search
+    /// inlined, the targets cut into one contiguous share per thread.
+    fn relax(&self, layer: usize, cost: &[f64], node_cost: &[f64], next: &mut [f64], from: &mut [u32]) {
+        let share = |first: usize, next: &mut [f64], from: &mut [u32]| {
+            for (k, (nx, fr)) in next.iter_mut().zip(from.iter_mut()).enumerate() {
+                let t = first + k;
+                let c = node_cost[t];
+                if !c.is_finite() {
+                    continue;
+                }
+                let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
+                self.each_source(layer, t, |s, e| {
+                    let total = cost[s] + e;
+                    if total < best {
+                        best = total;
+                        arg = s as u32;
+                    }
+                });
+                if arg != u32::MAX {
+                    *nx = best + c;
+                    *fr = arg;
+                }
+            }
+        };
+        let threads = self.threads.min(node_cost.len() / TARGETS_PER_THREAD).max(1);
+        if threads == 1 {
+            share(0, next, from);
+            return;
+        }
+        let chunk = node_cost.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            let share = &share;
+            let mut parts = next.chunks_mut(chunk).zip(from.chunks_mut(chunk));
+            let (next0, from0) = parts.next().expect("a non-empty layer");
+            for (k, (nx, fr)) in parts.enumerate() {
+                s.spawn(move || share((k + 1) * chunk, nx, fr));
+            }
+            share(0, next0, from0);
+        });
+    }
+}
+
+impl Graph<'_> {
+    /// Calls `f(source, cost)` for every edge into `target` of `layer` (see [`Edges::sources`]).
+    #[inline(always)]
+    fn each_source(&self, layer: usize, target: usize, mut f: impl FnMut(usize, f64)) {
         let (prev, here) = (&self.layers[layer - 1], &self.layers[layer]);
         let b = &here.nodes[target];
         let branches = if self.branch_change[layer] { 0..8 } else { b.branch as usize..b.branch as usize + 1 };
@@ -435,12 +507,180 @@ fn clear_of_singularities(
     geometry.singularity(&state.reached, &state.jacobian).is_none_or(|s| s.near(thresholds).is_empty())
 }
 
+/// Position error (mm) and the rotation angle of R_targetᵀ R (rad) of a reached pose: the
+/// trace and skew part of R_targetᵀ R from dot products of columns, as the closed form's check.
+#[inline]
+fn pose_errors(target: &Pose, reached: &Pose) -> (f64, f64) {
+    let p = (reached.translation - target.translation).norm();
+    let (t, r) = (&target.rotation.data.0, &reached.rotation.data.0);
+    let d = |i: usize, j: usize| t[i][0] * r[j][0] + t[i][1] * r[j][1] + t[i][2] * r[j][2];
+    let (x, y, z) = (d(2, 1) - d(1, 2), d(0, 2) - d(2, 0), d(1, 0) - d(0, 1));
+    let cos = (d(0, 0) + d(1, 1) + d(2, 2) - 1.0) * 0.5;
+    (p, angle_from((x * x + y * y + z * z).sqrt() * 0.5, cos))
+}
+
 /// The pose of point `target` turned by `angle` about its beam (the tool z axis).
 fn rotated(target: &Pose, turn: &Matrix3<f64>) -> Pose {
     Pose::new(target.rotation * turn, target.translation)
 }
 
-/// Runs the global method.
+/// The most threads [`run`] uses.
+pub const MAX_THREADS: usize = 8;
+
+/// Path points a thread of the node phase takes at a time.
+const POINTS_PER_TAKE: usize = 4;
+
+/// Target nodes per thread below which a layer of the forward pass stays on one thread (a
+/// thread costs about as much as a few dozen targets).
+const TARGETS_PER_THREAD: usize = 128;
+
+/// One point's layer as a thread of the node phase leaves it: (point, layer, feasible pairs).
+type Taken = (usize, Layer, usize);
+
+/// The node phase: per path point, every branch at every angle, kept when inside the limits
+/// and clear of the singularities, then indexed for the edge search.
+struct NodePhase<'a> {
+    problem: &'a Problem<'a>,
+    geometry: &'a InverseKinematics,
+    thresholds: &'a SingularityThresholds,
+    turns: &'a [Matrix3<f64>],
+    step: [f64; 6],
+    /// Every branch verified by the closed form's own forward kinematics (`solve_all`), for
+    /// the test of the unverified path.
+    verified: bool,
+}
+
+impl NodePhase<'_> {
+    /// The layer of point `i` and its feasible (angle, branch) pairs. The closed form's
+    /// branches are taken unverified where the arm allows ([`InverseKinematics::solve_all_unverified`]):
+    /// the evaluation's forward kinematics is the check, a branch beyond the closed form's
+    /// acceptance goes to the verified [`InverseKinematics::solve`] (refined or dropped there,
+    /// as by `solve_all`), and one outside the limits, never evaluated, is checked by the
+    /// closed form's own forward kinematics. The nodes are those of `solve_all` (tested).
+    fn layer(&self, i: usize, state: &mut Evaluation, reps: &mut Vec<[f64; 6]>) -> (Layer, usize) {
+        let (robot, geometry, path) = (self.problem.robot, self.geometry, self.problem.path);
+        let limits = robot.joint_limits();
+        let damping = Damping::none();
+        let (target, beam) = (&path.poses[i], &path.beams[i]);
+        let mut nodes = Vec::new();
+        let mut feasible = 0usize;
+        let mut branches = [Branch::default(); 8];
+        // One verified solution: its representatives, evaluated once (whole turns change
+        // neither the pose nor the Jacobian), kept when clear of the singularities.
+        let mut add = |q: &[f64; 6],
+                       configuration: Configuration,
+                       j: usize,
+                       state: &mut Evaluation,
+                       reps: &mut Vec<[f64; 6]>,
+                       evaluated: bool| {
+            if !evaluated {
+                representatives(q, limits, reps);
+                if reps.is_empty() {
+                    return;
+                }
+                state.update(robot, &reps[0], beam, &damping);
+            }
+            if state.manipulability <= 0.0 || !clear_of_singularities(geometry, state, self.thresholds) {
+                return;
+            }
+            feasible += 1;
+            let branch = branch_index(configuration);
+            nodes.extend(reps.iter().map(|q| Node {
+                q: *q,
+                angle: j as u16,
+                branch,
+                manipulability: state.manipulability,
+            }));
+        };
+        for (j, turn) in self.turns.iter().enumerate() {
+            let pose = rotated(target, turn);
+            let unverified = if self.verified { None } else { geometry.solve_all_unverified(&pose, &mut branches) };
+            let Some((count, position, orientation)) = unverified else {
+                let Ok(solutions) = geometry.solve_all(&pose) else { continue };
+                for s in solutions.iter().filter(|s| !s.degenerate.any()) {
+                    add(&s.q, s.configuration, j, state, reps, false);
+                }
+                continue;
+            };
+            for b in branches[..count].iter().filter(|b| !b.degenerate.any()) {
+                representatives(&b.q, limits, reps);
+                let reached = if reps.is_empty() {
+                    geometry.chain().forward_angles(&b.angles)
+                } else {
+                    state.update(robot, &reps[0], beam, &damping);
+                    state.reached
+                };
+                let (p, o) = pose_errors(&pose, &reached);
+                if p <= position && o <= orientation {
+                    if !reps.is_empty() {
+                        add(&b.q, b.configuration, j, state, reps, true);
+                    }
+                } else if let Ok(s) = geometry.solve(&pose, b.configuration)
+                    && !s.degenerate.any()
+                {
+                    add(&s.q, s.configuration, j, state, reps, false);
+                }
+            }
+        }
+        let mut layer = Layer { nodes, sorted: Vec::new() };
+        layer.index(&self.step);
+        (layer, feasible)
+    }
+
+    /// Every point's layer, in order, and the feasible pairs over all points: the points are
+    /// taken [`POINTS_PER_TAKE`] at a time by `threads` threads; each looks at the deadline
+    /// before each point and stops the others through a shared flag.
+    fn layers(&self, threads: usize, deadline: Option<Instant>) -> Result<(Vec<Layer>, usize), Stopped> {
+        let n = self.problem.path.len();
+        let next = AtomicUsize::new(0);
+        let stop = AtomicBool::new(false);
+        let work = || -> Result<Vec<Taken>, Stopped> {
+            let mut state = Evaluation::new(self.problem.robot);
+            let mut reps = Vec::with_capacity(MAX_REPRESENTATIVES);
+            let mut out = Vec::new();
+            loop {
+                let first = next.fetch_add(POINTS_PER_TAKE, Ordering::Relaxed);
+                if first >= n {
+                    return Ok(out);
+                }
+                for i in first..(first + POINTS_PER_TAKE).min(n) {
+                    if stop.load(Ordering::Relaxed) || deadline.is_some_and(|d| Instant::now() >= d) {
+                        stop.store(true, Ordering::Relaxed);
+                        return Err(Stopped::Deadline);
+                    }
+                    let (layer, feasible) = self.layer(i, &mut state, &mut reps);
+                    out.push((i, layer, feasible));
+                }
+            }
+        };
+        let threads = threads.clamp(1, n.div_ceil(POINTS_PER_TAKE).max(1));
+        let parts: Vec<Result<Vec<Taken>, Stopped>> = if threads == 1 {
+            vec![work()]
+        } else {
+            std::thread::scope(|s| {
+                let work = &work;
+                let others: Vec<_> = (1..threads).map(|_| s.spawn(work)).collect();
+                let mut parts = vec![work()];
+                parts.extend(others.into_iter().map(|h| h.join().expect("a node-phase thread panicked")));
+                parts
+            })
+        };
+        let mut all = Vec::with_capacity(n);
+        for part in parts {
+            all.extend(part?);
+        }
+        all.sort_unstable_by_key(|p| p.0);
+        let feasible = all.iter().map(|p| p.2).sum();
+        Ok((all.into_iter().map(|p| p.1).collect(), feasible))
+    }
+}
+
+/// The threads [`run`] uses: the machine's parallelism, at most [`MAX_THREADS`].
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, MAX_THREADS)
+}
+
+/// Runs the global method on [`default_threads`] threads.
 pub fn run(
     problem: &Problem,
     params: &GlobalParams,
@@ -448,6 +688,23 @@ pub fn run(
     thresholds: &SingularityThresholds,
     control: &mut Control,
 ) -> Result<(Run, GlobalReport), Stopped> {
+    run_with_threads(problem, params, closed_loop, thresholds, control, default_threads())
+}
+
+/// Runs the global method with the node phase (closed form, evaluation, index per path point)
+/// and each layer of the forward pass shared out among `threads` threads (at least one; the
+/// calling thread is one of them). The result is the same for any count: every point and every
+/// target node is computed by the same code whichever thread takes it, and the results are put
+/// back in order.
+pub fn run_with_threads(
+    problem: &Problem,
+    params: &GlobalParams,
+    closed_loop: &ClosedLoopParams,
+    thresholds: &SingularityThresholds,
+    control: &mut Control,
+    threads: usize,
+) -> Result<(Run, GlobalReport), Stopped> {
+    let threads = threads.max(1);
     let (robot, path) = (problem.robot, problem.path);
     let geometry = problem.geometry.expect("global runs only with a closed form");
     let n = path.len();
@@ -456,7 +713,6 @@ pub fn run(
     let da = std::f64::consts::TAU / a as f64;
     let grid: Vec<f64> = (0..a).map(|j| j as f64 * da).collect();
     let turns: Vec<Matrix3<f64>> = grid.iter().map(|&g| rot_z(g)).collect();
-    let damping = Damping::none();
 
     // Largest joint steps.
     let mut step = [JOINT_JUMP; 6];
@@ -466,49 +722,10 @@ pub fn run(
         }
     }
 
-    // Nodes.
-    let mut state = Evaluation::new(robot);
-    let mut reps = Vec::with_capacity(MAX_REPRESENTATIVES);
-    let mut layers = Vec::with_capacity(n);
-    let mut total_nodes = 0usize;
-    let mut feasible = 0usize;
-    for i in 0..n {
-        control.check_deadline()?;
-        let (target, beam) = (&path.poses[i], &path.beams[i]);
-        let mut nodes = Vec::new();
-        for (j, turn) in turns.iter().enumerate() {
-            let Ok(solutions) = geometry.solve_all(&rotated(target, turn)) else { continue };
-            for s in solutions.iter() {
-                if s.degenerate.any() {
-                    continue;
-                }
-                representatives(&s.q, limits, &mut reps);
-                let mut evaluated = false;
-                feasible += usize::from(!reps.is_empty());
-                for q in &reps {
-                    if !evaluated {
-                        // Whole turns change neither the pose nor the Jacobian.
-                        state.update(robot, q, beam, &damping);
-                        evaluated = true;
-                        if state.manipulability <= 0.0 || !clear_of_singularities(geometry, &state, thresholds) {
-                            feasible -= 1;
-                            break;
-                        }
-                    }
-                    nodes.push(Node {
-                        q: *q,
-                        angle: j as u16,
-                        branch: branch_index(s.configuration),
-                        manipulability: state.manipulability,
-                    });
-                }
-            }
-        }
-        total_nodes += a * 8;
-        let mut layer = Layer { nodes, sorted: Vec::new() };
-        layer.index(&step);
-        layers.push(layer);
-    }
+    // Nodes, the points shared out among the threads.
+    let nodes = NodePhase { problem, geometry, thresholds, turns: &turns, step, verified: false };
+    let (layers, feasible) = nodes.layers(threads, control.deadline())?;
+    let total_nodes = n * a * 8;
     let m_ref = layers.iter().flat_map(|l| l.nodes.iter().map(|n| n.manipulability)).fold(0.0, f64::max);
     let w = params.weights;
     let node_cost: Vec<Vec<f64>> = layers
@@ -549,6 +766,7 @@ pub fn run(
         reach: step.map(|s| s * (1.0 + 1e-9)),
         branch_change,
         motion: w.motion,
+        threads,
         _path: std::marker::PhantomData,
     };
 
@@ -639,6 +857,7 @@ pub fn run(
     let mut joints = JointPath::with_capacity(robot.dof(), count);
     let mut per_step = PerStep::with_capacity(count, true);
     let damping = Damping::for_robot(robot);
+    let mut state = Evaluation::new(robot);
     let mut unconverged = 0usize;
     for (i, q0) in joints_q.iter().enumerate() {
         let (target, beam) = (&path.poses[i], &path.beams[i]);
@@ -808,7 +1027,8 @@ mod tests {
             layers.iter_mut().for_each(|l| l.index(&step));
             let branch_change = (0..layers_n).map(|_| rng.gen_bool(0.5)).collect();
             let reach = step.map(|s| s * (1.0 + 1e-9));
-            let graph = Graph { layers, step, reach, branch_change, motion: 1.3, _path: std::marker::PhantomData };
+            let graph =
+                Graph { layers, step, reach, branch_change, motion: 1.3, threads: 1, _path: std::marker::PhantomData };
             for layer in 1..layers_n {
                 for t in 0..graph.layers[layer].nodes.len() {
                     let mut got = Vec::new();
@@ -837,6 +1057,54 @@ mod tests {
             }
         }
         assert!(checked.0 > 1000 && checked.1 > 2000, "{checked:?} targets and edges checked");
+    }
+
+    /// The unverified closed form, checked by the evaluation, keeps exactly the nodes of the
+    /// verified `solve_all`: on the bench task (the nozzle, 72 angles, every branch) and with a
+    /// joint 6 limit that leaves most branches outside (checked by the closed form's own forward
+    /// kinematics there).
+    #[test]
+    fn unverified_branches_give_the_nodes_of_verified_ik() {
+        use crate::solve::{SizeLimits, SolveParams, SolveSpec};
+        let mut nozzle = SolveParams::default_task();
+        nozzle.robot = nozzle.robot.with_tool(Pose::from_translation(nalgebra::Vector3::new(30.0, 0.0, 0.0)));
+        let mut limits = nozzle.robot.joint_limits().to_vec();
+        limits[5] = JointLimit { lower: -0.45, upper: 0.45 };
+        let tight = SolveParams { robot: nozzle.robot.clone().with_joint_limits(limits).unwrap(), ..nozzle.clone() };
+        for (params, angles, least) in [(nozzle, 72, 150_000), (tight, 24, 1_000)] {
+            let spec = SolveSpec::new(params, &SizeLimits::default()).unwrap();
+            let p = spec.params();
+            let path = spec.path().build();
+            let geometry = InverseKinematics::new(&p.robot).unwrap();
+            let problem = Problem { robot: &p.robot, geometry: Some(&geometry), path: &path };
+            let mut branches = [Branch::default(); 8];
+            assert!(geometry.solve_all_unverified(&path.poses[0], &mut branches).is_some());
+            let turns: Vec<Matrix3<f64>> =
+                (0..angles).map(|j| rot_z(j as f64 * std::f64::consts::TAU / angles as f64)).collect();
+            let phase = |verified| NodePhase {
+                problem: &problem,
+                geometry: &geometry,
+                thresholds: &p.thresholds,
+                turns: &turns,
+                step: [JOINT_JUMP; 6],
+                verified,
+            };
+            let (fast, fast_feasible) = phase(false).layers(1, None).unwrap();
+            let (slow, slow_feasible) = phase(true).layers(1, None).unwrap();
+            assert_eq!(fast_feasible, slow_feasible);
+            assert_eq!(fast.len(), slow.len());
+            let mut count = 0;
+            for (a, b) in fast.iter().zip(&slow) {
+                assert_eq!(a.nodes.len(), b.nodes.len());
+                for (x, y) in a.nodes.iter().zip(&b.nodes) {
+                    assert_eq!((x.angle, x.branch), (y.angle, y.branch));
+                    assert_eq!(x.q.map(f64::to_bits), y.q.map(f64::to_bits));
+                    assert_eq!(x.manipulability.to_bits(), y.manipulability.to_bits());
+                }
+                count += a.nodes.len();
+            }
+            assert!(count >= least, "{count} nodes");
+        }
     }
 
     #[test]
