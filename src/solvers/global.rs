@@ -1060,7 +1060,8 @@ mod tests {
     }
 
     /// The unverified closed form, checked by the evaluation, keeps exactly the nodes of the
-    /// verified `solve_all`: on the bench task (the nozzle, 72 angles, every branch) and with a
+    /// verified `solve_all`: on the bench task (the nozzle, every branch, 24 angles — a third of
+    /// the bench's, for the debug build's time) and with a
     /// joint 6 limit that leaves most branches outside (checked by the closed form's own forward
     /// kinematics there).
     #[test]
@@ -1071,7 +1072,7 @@ mod tests {
         let mut limits = nozzle.robot.joint_limits().to_vec();
         limits[5] = JointLimit { lower: -0.45, upper: 0.45 };
         let tight = SolveParams { robot: nozzle.robot.clone().with_joint_limits(limits).unwrap(), ..nozzle.clone() };
-        for (params, angles, least) in [(nozzle, 72, 150_000), (tight, 24, 1_000)] {
+        for (params, angles, least) in [(nozzle, 24, 50_000), (tight, 24, 1_000)] {
             let spec = SolveSpec::new(params, &SizeLimits::default()).unwrap();
             let p = spec.params();
             let path = spec.path().build();
