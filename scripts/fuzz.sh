@@ -10,7 +10,8 @@
 #
 # Stable Rust: cargo-fuzz needs nightly only for its sanitizers (-Zsanitizer); with
 # `--sanitizer none` the libFuzzer coverage instrumentation uses stable -C flags only. The
-# service has no `unsafe` of its own, so AddressSanitizer would add little. Exits non-zero on a
+# service's one `unsafe` call (RawValue::from_string_unchecked on serde_json's own output,
+# docs/reliability.md) is checked again in debug builds, so AddressSanitizer would add little. Exits non-zero on a
 # crash, leaving the input in fuzz/artifacts/<target>/ (reproduce with
 # `cd fuzz && cargo fuzz run -s none <target> <file>`).
 set -euo pipefail
