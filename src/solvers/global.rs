@@ -43,8 +43,8 @@ use nalgebra::{DVector, Matrix3};
 use super::closed_loop::ClosedLoopParams;
 use super::differential::{Damping, Evaluation, task_error};
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
-use crate::kinematics::angles::{angle_from, unwrap_towards, wrap_to_pi};
-use crate::kinematics::ik::families::Branch;
+use crate::kinematics::angles::{unwrap_towards, wrap_to_pi};
+use crate::kinematics::ik::{self, families::Branch};
 use crate::kinematics::pose::rot_z;
 use crate::kinematics::{Configuration, InverseKinematics, JointLimit, Pose, Robot, SingularityThresholds};
 use crate::path::trajectory::MoveKind;
@@ -507,18 +507,6 @@ fn clear_of_singularities(
     geometry.singularity(&state.reached, &state.jacobian).is_none_or(|s| s.near(thresholds).is_empty())
 }
 
-/// Position error (mm) and the rotation angle of R_targetᵀ R (rad) of a reached pose: the
-/// trace and skew part of R_targetᵀ R from dot products of columns, as the closed form's check.
-#[inline]
-fn pose_errors(target: &Pose, reached: &Pose) -> (f64, f64) {
-    let p = (reached.translation - target.translation).norm();
-    let (t, r) = (&target.rotation.data.0, &reached.rotation.data.0);
-    let d = |i: usize, j: usize| t[i][0] * r[j][0] + t[i][1] * r[j][1] + t[i][2] * r[j][2];
-    let (x, y, z) = (d(2, 1) - d(1, 2), d(0, 2) - d(2, 0), d(1, 0) - d(0, 1));
-    let cos = (d(0, 0) + d(1, 1) + d(2, 2) - 1.0) * 0.5;
-    (p, angle_from((x * x + y * y + z * z).sqrt() * 0.5, cos))
-}
-
 /// The pose of point `target` turned by `angle` about its beam (the tool z axis).
 fn rotated(target: &Pose, turn: &Matrix3<f64>) -> Pose {
     Pose::new(target.rotation * turn, target.translation)
@@ -610,7 +598,7 @@ impl NodePhase<'_> {
                     state.update(robot, &reps[0], beam, &damping);
                     state.reached
                 };
-                let (p, o) = pose_errors(&pose, &reached);
+                let (p, o) = ik::pose_errors(&pose, &reached);
                 if p <= position && o <= orientation {
                     if !reps.is_empty() {
                         add(&b.q, b.configuration, j, state, reps, true);

@@ -315,7 +315,7 @@ impl InverseKinematics {
                 };
             }
             let reached = prefix[5];
-            let (position_error, orientation_error) = errors(target, &reached);
+            let (position_error, orientation_error) = pose_errors(target, &reached);
             let q = b.q;
             if position_error <= self.accept.position && orientation_error <= self.accept.orientation {
                 out.push(IkSolution {
@@ -336,7 +336,7 @@ impl InverseKinematics {
     fn verify(&self, cf: &ClosedForm, target: &Pose, b: &Branch) -> Option<IkSolution> {
         let q = b.q;
         let reached = self.chain.forward_angles(&b.angles);
-        let (position_error, orientation_error) = errors(target, &reached);
+        let (position_error, orientation_error) = pose_errors(target, &reached);
         if position_error <= self.accept.position && orientation_error <= self.accept.orientation {
             return Some(self.finish(target, b.configuration, q, b.degenerate));
         }
@@ -363,7 +363,7 @@ impl InverseKinematics {
 
     fn finish(&self, target: &Pose, configuration: Configuration, q: [f64; 6], degenerate: Degeneracy) -> IkSolution {
         let reached = self.chain.forward(&q);
-        let (position_error, orientation_error) = errors(target, &reached);
+        let (position_error, orientation_error) = pose_errors(target, &reached);
         IkSolution { configuration, q, position_error, orientation_error, degenerate, within_limits: self.within(&q) }
     }
 
@@ -401,7 +401,7 @@ impl InverseKinematics {
 /// The entries of R_targetᵀ R are dot products of columns (the storage is column-major), and
 /// only the trace and the skew part are needed: nine dot products on the arrays, no matrix.
 #[inline]
-fn errors(target: &Pose, reached: &Pose) -> (f64, f64) {
+pub(crate) fn pose_errors(target: &Pose, reached: &Pose) -> (f64, f64) {
     let p = (reached.translation - target.translation).norm();
     let (t, r) = (&target.rotation.data.0, &reached.rotation.data.0);
     let d = |i: usize, j: usize| t[i][0] * r[j][0] + t[i][1] * r[j][1] + t[i][2] * r[j][2];
