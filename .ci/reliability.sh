@@ -97,8 +97,11 @@ if [[ -n ${RELIABILITY_RELEASE:-} ]]; then
   cargo build --release --quiet --bin laserkin
   export LASERKIN_BIN=target/release/laserkin
 else
-  step "cargo build --bin laserkin (debug)"
-  cargo build --quiet --bin laserkin
+  # The binary `cargo test` builds for its integration tests: `cargo build --bin laserkin` would
+  # build it again with other features of the shared dependencies (no dev-dependencies), a
+  # minute of CI; after `cargo test` this finds everything fresh.
+  step "cargo test --no-run (the debug binary of the test build)"
+  cargo test --no-run --quiet
   export LASERKIN_BIN=target/debug/laserkin
 fi
 export LASERKIN_NO_BUILD=1
