@@ -63,6 +63,20 @@ impl Robot {
         self.pose_jacobian_pass(q, j, Some((beam, jt)), trig)
     }
 
+    /// [`pose_task_jacobian_trig_into`](Self::pose_task_jacobian_trig_into) from the sines and
+    /// cosines of the joint angles, (sin θ_i, cos θ_i) with θ_i = q_i + offset_i, already in
+    /// `trig`: the same numbers to the bit when `trig` holds what that function would have
+    /// taken.
+    pub fn pose_task_jacobian_of_trig(
+        &self,
+        trig: &[(f64, f64)],
+        j: &mut Matrix6xX<f64>,
+        (beam, jt): (&BeamTask, &mut Matrix5xX<f64>),
+    ) -> Pose {
+        assert_eq!(jt.ncols(), self.dof(), "one task Jacobian column per joint");
+        self.pose_jacobian_from_trig(j, Some((beam, jt)), trig)
+    }
+
     /// The one pass of both: forward over the chain, then backward summing the lever arms.
     #[inline(always)]
     fn pose_jacobian_pass(
@@ -73,12 +87,24 @@ impl Robot {
         trig: &mut [(f64, f64)],
     ) -> Pose {
         assert_eq!(q.len(), self.dof(), "joint vector length must equal the number of joints");
-        assert_eq!(j.ncols(), self.dof(), "Jacobian buffer must have one column per joint");
         assert_eq!(trig.len(), self.dof(), "one sine/cosine pair per joint");
-        let n = self.dof();
         for ((t, offset), &qi) in trig.iter_mut().zip(self.offsets()).zip(q) {
             *t = (qi + offset).sin_cos();
         }
+        self.pose_jacobian_from_trig(j, task, trig)
+    }
+
+    /// The pass of [`Self::pose_jacobian_pass`] after the sines and cosines.
+    #[inline(always)]
+    fn pose_jacobian_from_trig(
+        &self,
+        j: &mut Matrix6xX<f64>,
+        task: Option<(&BeamTask, &mut Matrix5xX<f64>)>,
+        trig: &[(f64, f64)],
+    ) -> Pose {
+        assert_eq!(j.ncols(), self.dof(), "Jacobian buffer must have one column per joint");
+        assert_eq!(trig.len(), self.dof(), "one sine/cosine pair per joint");
+        let n = self.dof();
         let mut t = *self.base();
         // Forward: axis a_i into the angular rows, the displacement from o_i to o_{i+1} into the
         // linear rows (overwritten by the backward pass).

@@ -103,6 +103,12 @@ pub struct Evaluation {
     pinv_cols_valid: bool,
     /// (sin θ_i, cos θ_i) of the joint angles at q.
     trig: Vec<(f64, f64)>,
+    /// The joint angles θ_i = q_i + offset_i that `trig` holds the sines and cosines of, when
+    /// `angles_valid`: [`Self::update`] takes them again only for the angles that changed (a
+    /// refinement step leaves joints unchanged to the bit whose task Jacobian column is nearly
+    /// zero, the seed arm's sixth).
+    angles: Vec<f64>,
+    angles_valid: bool,
 }
 
 /// Evaluations kept one after the other in flat buffers ([`Evaluation::save`]): a copy each,
@@ -154,6 +160,8 @@ impl Evaluation {
             pinv_cols: Matrix5xX::zeros(n),
             pinv_cols_valid: false,
             trig: vec![(0.0, 1.0); n],
+            angles: vec![0.0; n],
+            angles_valid: false,
         }
     }
 
@@ -181,6 +189,7 @@ impl Evaluation {
         self.jacobian.as_mut_slice().copy_from_slice(&values[..6 * n]);
         self.jt.as_mut_slice().copy_from_slice(&values[6 * n..]);
         self.trig.copy_from_slice(&saved.trig[i * n..(i + 1) * n]);
+        self.angles_valid = false;
         self.reached = h.reached;
         self.manipulability = h.manipulability;
         self.damped = h.damped;
@@ -198,7 +207,18 @@ impl Evaluation {
 
     /// Evaluates at `q` for the task `beam` with `damping`.
     pub fn update(&mut self, robot: &Robot, q: &[f64], beam: &BeamTask, damping: &Damping) {
-        self.reached = robot.pose_task_jacobian_trig_into(q, &mut self.jacobian, (beam, &mut self.jt), &mut self.trig);
+        assert_eq!(q.len(), self.trig.len(), "joint vector length must equal the number of joints");
+        let valid = self.angles_valid;
+        for (((t, a), offset), &qi) in self.trig.iter_mut().zip(self.angles.iter_mut()).zip(robot.offsets()).zip(q) {
+            // The same angle to the bit has the same sine and cosine.
+            let theta = qi + offset;
+            if !valid || theta.to_bits() != a.to_bits() {
+                *t = theta.sin_cos();
+                *a = theta;
+            }
+        }
+        self.angles_valid = true;
+        self.reached = robot.pose_task_jacobian_of_trig(&self.trig, &mut self.jacobian, (beam, &mut self.jt));
         self.factor(damping);
     }
 
