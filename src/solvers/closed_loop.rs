@@ -25,7 +25,9 @@
 use nalgebra::{DVector, Vector5};
 
 use super::differential::{Damping, Evaluation, SavedEvaluations, feed_forward, task_error};
+use super::metrics::PointMetrics;
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
+use crate::kinematics::singularity::SingularityMeasures;
 use crate::kinematics::{BeamTask, Pose, Robot};
 use crate::warning::WarningCode;
 
@@ -96,7 +98,14 @@ pub struct ClosedLoopRecord {
     /// again, the same numbers to the bit since the evaluation is a function of the joints,
     /// the beam and the damping alone.
     states: SavedEvaluations,
+    /// Point i's metrics and singularity measures, made of that evaluation and the path point
+    /// alone: [`replay`] records them as they are.
+    points: Vec<PointRecord>,
 }
+
+/// What a point's record holds: its metrics and, for the closed-form family, its singularity
+/// measures.
+type PointRecord = (PointMetrics, Option<SingularityMeasures>);
 
 /// [`run`], also returning what [`replay`] needs to share the trajectory.
 pub fn run_recorded(
@@ -111,6 +120,7 @@ pub fn run_recorded(
         predicted: Vec::with_capacity(n * dof),
         unconverged: Vec::with_capacity(n),
         states: SavedEvaluations::with_capacity(n, dof),
+        points: Vec::with_capacity(n),
     };
     let t = Tracking::new(problem, q0);
     let (run, _) = t.run_from(0, problem, params, None, None, control, Some(&mut record))?;
@@ -154,17 +164,16 @@ pub(crate) fn replay(
     let (robot, path) = (problem.robot, problem.path);
     let dof = robot.dof();
     let mut t = Tracking { method: Method::Nullspace, ..Tracking::new(problem, q0) };
-    let mut predicted = DVector::<f64>::zeros(dof);
     for i in 0..path.len() {
+        // Whether the null-space velocity moves the prediction: [`Tracking::run_from`] adds it
+        // by `axpy(dt, v, 1)`, which makes dt·v + 1·q, the same number as q + dt·v.
         let shared = i < joints.len()
-            && (i == 0 || {
-                predicted.copy_from_slice(&record.predicted[(i - 1) * dof..i * dof]);
-                let before = predicted.clone();
-                if t.has_null_velocity {
-                    predicted.axpy(path.dt, &t.null_velocity, 1.0);
-                }
-                predicted.iter().zip(before.iter()).all(|(a, b)| a.to_bits() == b.to_bits())
-            });
+            && (i == 0
+                || !t.has_null_velocity
+                || record.predicted[(i - 1) * dof..i * dof]
+                    .iter()
+                    .zip(t.null_velocity.iter())
+                    .all(|(q, v)| (q + path.dt * v).to_bits() == q.to_bits()));
         if !shared {
             return t.run_from(i, problem, params, Some((secondary, k0)), baseline, control, None);
         }
@@ -175,7 +184,8 @@ pub(crate) fn replay(
             t.state.update(robot, t.q.as_slice(), &path.beams[i], &t.damping);
         }
         t.note_point(i, !record.unconverged[i], params);
-        t.finish_point(i, problem, &mut Some((&mut *secondary, k0)), baseline, control)?;
+        let known = record.points.get(i).copied();
+        t.finish_point(i, problem, &mut Some((&mut *secondary, k0)), baseline, known, control)?;
     }
     Ok(t.finish())
 }
@@ -281,10 +291,11 @@ impl Tracking {
                 }
             }
             self.note_point(i, ok, params);
-            self.finish_point(i, problem, &mut secondary, baseline, control)?;
+            let point = self.finish_point(i, problem, &mut secondary, baseline, None, control)?;
             if let Some(r) = record.as_mut() {
                 r.unconverged.push(!ok);
                 self.state.save(&mut r.states);
+                r.points.push(point);
             }
         }
         Ok(self.finish())
@@ -317,15 +328,18 @@ impl Tracking {
     }
 
     /// Point `i` solved at `self.q` (evaluated in `self.state`): the null-space velocity for
-    /// the next point, the record, the report.
+    /// the next point, the record, the report. `known`: the point's metrics and measures as
+    /// an earlier run made them of the same evaluation (else they are made here). Returns
+    /// them.
     fn finish_point(
         &mut self,
         i: usize,
         problem: &Problem,
         secondary: &mut Option<(&mut dyn Secondary, f64)>,
         baseline: Option<&[f64]>,
+        known: Option<PointRecord>,
         control: &mut Control,
-    ) -> Result<(), Stopped> {
+    ) -> Result<PointRecord, Stopped> {
         let path = problem.path;
         let (target, beam) = (&path.poses[i], &path.beams[i]);
         let state = &mut self.state;
@@ -343,14 +357,23 @@ impl Tracking {
             self.null_velocity *= *k0;
             self.has_null_velocity = true;
         }
-        let singularity = problem.geometry.and_then(|g| g.singularity(&state.reached, &state.jacobian));
-        let m = self.per_step.record(target, beam, &state.reached, state.manipulability, singularity);
+        let (m, singularity) = match known {
+            Some((m, singularity)) => {
+                self.per_step.push(m, singularity);
+                (m, singularity)
+            }
+            None => {
+                let singularity = problem.geometry.and_then(|g| g.singularity(&state.reached, &state.jacobian));
+                (self.per_step.record(target, beam, &state.reached, state.manipulability, singularity), singularity)
+            }
+        };
         self.joints.push(self.q.as_slice());
         control.step(&StepReport {
             manipulability_baseline: baseline.and_then(|b| b.get(i).copied()),
             projected_gradient_norm: projected_norm,
             ..StepReport::new(self.method, i, self.q.as_slice(), &m)
-        })
+        })?;
+        Ok((m, singularity))
     }
 
     fn diverged(self, index: usize) -> (Run, NullspaceTrace) {

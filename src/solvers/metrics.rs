@@ -112,6 +112,12 @@ impl PerStep {
             orientation_error: angle_between(&reached.rotation.column(2).into_owned(), &beam.beam),
             manipulability,
         };
+        self.push(m, singularity);
+        m
+    }
+
+    /// Records one point's metrics and measures as [`Self::record`] made them.
+    pub fn push(&mut self, m: PointMetrics, singularity: Option<SingularityMeasures>) {
         self.position_error.push(m.position_error);
         self.orientation_error.push(m.orientation_error);
         self.manipulability.push(m.manipulability);
@@ -120,7 +126,6 @@ impl PerStep {
             s.shoulder.push(measures.shoulder);
             s.wrist.push(measures.wrist);
         }
-        m
     }
 
     /// Number of points recorded.
