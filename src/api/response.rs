@@ -412,7 +412,8 @@ pub struct JointRows(pub Arc<JointPath>);
 
 impl Serialize for JointRows {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        written_once(Arc::as_ptr(&self.0).cast(), Arc::strong_count(&self.0) > 1, &PointRows(&self.0), s)
+        let values = self.0.len() * self.0.dof();
+        written_once(Arc::as_ptr(&self.0).cast(), Arc::strong_count(&self.0) > 1, values, &PointRows(&self.0), s)
     }
 }
 
@@ -447,7 +448,7 @@ impl std::ops::Deref for Series {
 
 impl Serialize for Series {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        written_once(Arc::as_ptr(&self.0).cast(), Arc::strong_count(&self.0) > 1, &*self.0, s)
+        written_once(Arc::as_ptr(&self.0).cast(), Arc::strong_count(&self.0) > 1, self.0.len(), &*self.0, s)
     }
 }
 
@@ -472,11 +473,17 @@ thread_local! {
     static WRITTEN: RefCell<Option<Written>> = const { RefCell::new(None) };
 }
 
-/// Serialises `value`; when it is `shared` and compact JSON is being written by
-/// [`SolveResponse::write_json`], its JSON is made once per address `key` and copied after.
+/// Room for the JSON of one number and its separator: 17 significant digits, a sign, a point,
+/// an exponent and a comma.
+const NUMBER_BYTES: usize = 26;
+
+/// Serialises `value`, a list of `numbers` numbers; when it is `shared` and compact JSON is
+/// being written by [`SolveResponse::write_json`], its JSON is made once per address `key`
+/// (in a buffer sized for the numbers) and copied after.
 fn written_once<T: Serialize + ?Sized, S: Serializer>(
     key: *const (),
     shared: bool,
+    numbers: usize,
     value: &T,
     s: S,
 ) -> Result<S::Ok, S::Error> {
@@ -487,7 +494,7 @@ fn written_once<T: Serialize + ?Sized, S: Serializer>(
             if let Some(i) = written.iter().position(|(k, _)| *k == key) {
                 return Some(i);
             }
-            let mut json = Vec::with_capacity(4096);
+            let mut json = Vec::with_capacity(numbers * NUMBER_BYTES + 64);
             serde_json::to_writer(&mut json, value).ok()?;
             let json = String::from_utf8(json).ok()?;
             // SAFETY: `json` is serde_json's own compact output for one value, which is what
