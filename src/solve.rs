@@ -590,8 +590,16 @@ impl<'a> Prepared<'a> {
                 }
             };
             let elapsed = started.elapsed().saturating_sub(control.callback_time() - before);
-            let result = Finisher { robot, thresholds: &params.thresholds, warnings: &mut warnings }
-                .finish(method, run, report, elapsed);
+            // A null-space run that is the closed loop's to the bit (its objective cannot act)
+            // has the closed loop's metrics: they are made of the joints and series alone.
+            let known = baseline.as_ref().filter(|b| method == Method::Nullspace && same_series(&run, b));
+            let result = Finisher { robot, thresholds: &params.thresholds, warnings: &mut warnings }.finish(
+                method,
+                run,
+                report,
+                known.map(|b| b.metrics),
+                elapsed,
+            );
             let result = MethodResult { global: global_report, ..result };
             if method == Method::ClosedLoop {
                 if methods.contains(&Method::ClosedLoop) {
@@ -621,7 +629,20 @@ impl<'a> Prepared<'a> {
             ns.manipulability_baseline = Some(base.per_step.manipulability);
         }
         let comparison = match results.iter().find(|r| r.method == Method::Analytic) {
-            Some(a) => results.iter().filter(|r| r.method != Method::Analytic).map(|r| deviation(r, a)).collect(),
+            Some(a) => {
+                let others: Vec<&MethodResult> = results.iter().filter(|r| r.method != Method::Analytic).collect();
+                let mut comparison: Vec<Deviation> = Vec::with_capacity(others.len());
+                for (k, r) in others.iter().enumerate() {
+                    // Joints an earlier result has to the bit (the null-space run that is the
+                    // closed loop's) deviate as much.
+                    let d = match others[..k].iter().position(|o| o.joints.same_bits(&r.joints)) {
+                        Some(e) => Deviation { method: r.method, ..comparison[e] },
+                        None => deviation(r, a),
+                    };
+                    comparison.push(d);
+                }
+                comparison
+            }
             None => Vec::new(),
         };
         let timing = match (spec.timing(), plan) {
@@ -735,11 +756,13 @@ impl Finisher<'_> {
         self.warnings.push(Warning { code, method: Some(method), index, message });
     }
 
+    /// `metrics`: the run's metrics when they are known already (else they are made here).
     fn finish(
         mut self,
         method: Method,
         run: Run,
         nullspace: Option<NullspaceReport>,
+        metrics: Option<Metrics>,
         elapsed: Duration,
     ) -> MethodResult {
         // Joint limits: the differential methods do not enforce them (nor does the seed); say
@@ -788,7 +811,7 @@ impl Finisher<'_> {
                 }
             }
         }
-        let metrics = Metrics::of(&run.per_step, &run.joints);
+        let metrics = metrics.unwrap_or_else(|| Metrics::of(&run.per_step, &run.joints));
         MethodResult {
             method,
             joints: run.joints,
@@ -802,6 +825,23 @@ impl Finisher<'_> {
             global: None,
         }
     }
+}
+
+/// Whether `run` has `result`'s joints and per-point series to the bit, hence its metrics.
+fn same_series(run: &Run, result: &MethodResult) -> bool {
+    let bits = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    let (a, b) = (&run.per_step, &result.per_step);
+    run.joints.same_bits(&result.joints)
+        && bits(&a.position_error, &b.position_error)
+        && bits(&a.orientation_error, &b.orientation_error)
+        && bits(&a.manipulability, &b.manipulability)
+        && match (&a.singularity, &b.singularity) {
+            (Some(x), Some(y)) => {
+                bits(&x.elbow, &y.elbow) && bits(&x.shoulder, &y.shoulder) && bits(&x.wrist, &y.wrist)
+            }
+            (None, None) => true,
+            _ => false,
+        }
 }
 
 fn deviation(r: &MethodResult, analytic: &MethodResult) -> Deviation {

@@ -99,9 +99,21 @@ impl JointPath {
     }
     /// Largest |q_i,j − q_{i−1},j| over consecutive points and joints.
     pub fn max_step(&self) -> f64 {
-        (1..self.len())
-            .flat_map(|i| self.point(i).iter().zip(self.point(i - 1)).map(|(a, b)| (a - b).abs()))
-            .fold(0.0, f64::max)
+        // Point-major storage: joint j of point i is `dof` values after the same joint of
+        // point i − 1, so one zip of the values with themselves one point later pairs them all.
+        let n = self.len() * self.dof;
+        if n <= self.dof {
+            return 0.0;
+        }
+        let values = &self.values[..n];
+        values[self.dof..].iter().zip(values).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+    }
+
+    /// Whether `other` holds the same values to the bit (`==` would also match 0.0 with −0.0).
+    pub fn same_bits(&self, other: &JointPath) -> bool {
+        self.dof == other.dof
+            && self.values.len() == other.values.len()
+            && self.values.iter().zip(&other.values).all(|(a, b)| a.to_bits() == b.to_bits())
     }
 }
 
