@@ -251,11 +251,14 @@ impl Tracking {
         if secondary.is_some() {
             self.method = Method::Nullspace;
         }
+        // The task error of the previous point at the state, when the refinement left it
+        // computed (its last check, after which the state did not change).
+        let mut error: Option<Vector5<f64>> = None;
         for i in start..path.len() {
             let (target, beam) = (&path.poses[i], &path.beams[i]);
             if i > 0 {
                 let (prev_target, prev_beam) = (&path.poses[i - 1], &path.beams[i - 1]);
-                let e = task_error(prev_target, prev_beam, &self.state.reached);
+                let e = error.take().unwrap_or_else(|| task_error(prev_target, prev_beam, &self.state.reached));
                 let v = feed_forward(prev_target, target, prev_beam, path.dt);
                 if !self.state.add_pinv(&(v + e * params.gain), path.dt, &mut self.q) {
                     return Ok(self.diverged(i));
@@ -279,9 +282,11 @@ impl Tracking {
                     let e = task_error(target, beam, &self.state.reached);
                     if converged(&e, params.tolerance) {
                         ok = true;
+                        error = Some(e);
                         break;
                     }
                     if !self.state.add_newton_step(&e, NEWTON_TRUST_REGION, &mut self.q) {
+                        error = Some(e);
                         break;
                     }
                     if self.q.as_slice().iter().any(|x| !x.is_finite()) {
