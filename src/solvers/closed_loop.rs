@@ -178,7 +178,7 @@ pub(crate) fn replay(
             return t.run_from(i, problem, params, Some((secondary, k0)), baseline, control, None);
         }
         t.has_null_velocity = false;
-        t.q.copy_from_slice(joints.point(i));
+        t.q.as_mut_slice().copy_from_slice(joints.point(i));
         // The closed loop's evaluation of these very joints.
         if !t.state.restore(&record.states, i) {
             t.state.update(robot, t.q.as_slice(), &path.beams[i], &t.damping);

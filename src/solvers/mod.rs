@@ -106,7 +106,16 @@ impl JointPath {
             return 0.0;
         }
         let values = &self.values[..n];
-        values[self.dof..].iter().zip(values).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+        // A comparison rather than f64::max: the same result (a NaN step is skipped by both, and
+        // |a − b| is never −0), without the NaN handling of each call.
+        let mut max = 0.0;
+        for (a, b) in values[self.dof..].iter().zip(values) {
+            let step = (a - b).abs();
+            if step > max {
+                max = step;
+            }
+        }
+        max
     }
 
     /// Whether `other` holds the same values to the bit (`==` would also match 0.0 with −0.0).
