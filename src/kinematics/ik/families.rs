@@ -42,7 +42,7 @@ use nalgebra::{Matrix6xX, Vector3};
 
 use super::chain::{Chain, perpendicular};
 use super::classify::{Family, nearest_point};
-use super::subproblems::{Angle, TwoRoots, rotate, sp1, sp2, sp2_with, sp4, two_roots};
+use super::subproblems::{Angle, TwoRoots, rotate, sp1, sp1_orthogonal, sp2, sp2_with, sp4, two_roots};
 use crate::kinematics::angles::wrap_to_pi;
 use crate::kinematics::inverse::{Configuration, Degeneracy, Elbow, Shoulder, Unreachable, Wrist};
 use crate::kinematics::pose::Pose;
@@ -156,6 +156,19 @@ pub struct FamilySolver {
     /// h reverses h_5 and, turned by β, is one about h_6), so the second wrist root needs no
     /// subproblem and no atan2.
     wrist_turn: Option<(Angle, f64)>,
+    /// Parallel axes 2 and 3: sp3_p and sp3_q without their components along h_2, and the first
+    /// turned a quarter about h_3 (h_3 × it): (R_3 sp3_p − sp3_q)⊥ from cos θ3 and sin θ3.
+    elbow_p: Vector3<f64>,
+    elbow_p_turned: Vector3<f64>,
+    elbow_q: Vector3<f64>,
+    /// h ⟂ h_5 ⟂ h_6 (three parallel axes): h_5 × h and h_6 × h_5, for R_5ᵀ h and R_6ᵀ h_5.
+    h5_x_h: Vector3<f64>,
+    h6_x_h5: Vector3<f64>,
+    /// Three parallel axes: p_4 − W_0 as its component along h, the rest, and that rest turned
+    /// a quarter about h (h × it): R_h(θ)(p_4 − W_0) from cos θ and sin θ.
+    p4_along: Vector3<f64>,
+    p4_perp: Vector3<f64>,
+    p4_turned: Vector3<f64>,
     /// Normalisers of the measures: |h_1 × h_2|, the elbow's two lever lengths, |h_4 × h_5|².
     shoulder_norm: f64,
     elbow_norm: f64,
@@ -205,6 +218,10 @@ impl FamilySolver {
             _ => perp(&(w0 - p[2])) * perp(&(p[2] - pivot2)),
         };
         let k45 = h[3].dot(&h[4]);
+        let p4_w0 = p[3] - w0;
+        let p4_along = h[1] * h[1].dot(&p4_w0);
+        let off_h2 = |v: &Vector3<f64>| v - h[1] * h[1].dot(v);
+        let elbow_p = off_h2(&sp3_p);
         let x6 = perpendicular(&h[5]);
         let ortho_wrist = wrist_mirror.map(|_| {
             let e3 = h[3].cross(&h[4]).normalize();
@@ -265,6 +282,14 @@ impl FamilySolver {
                     let turn = beta.plus(beta).negative();
                     (turn, turn.radians())
                 }),
+            elbow_p,
+            elbow_p_turned: h[2].cross(&elbow_p),
+            elbow_q: off_h2(&sp3_q),
+            h5_x_h: h[4].cross(&h[1]),
+            h6_x_h5: h[5].cross(&h[4]),
+            p4_along,
+            p4_perp: p4_w0 - p4_along,
+            p4_turned: h[1].cross(&(p4_w0 - p4_along)),
             shoulder_norm: n12.norm(),
             elbow_norm: elbow_norm.max(f64::MIN_POSITIVE),
             wrist_sin2: 1.0 - k45 * k45,
@@ -403,13 +428,15 @@ impl FamilySolver {
             let q1 = a1.radians();
             // E_1⁻¹ W_t: where E_2 E_3 must carry W_0.
             let w = self.pivot1 + rotate(&h[0], a1.negative(), &d);
-            let r3 = match self.elbow_roots(&(w - self.pivot2).norm()) {
+            let wp = w - self.pivot2;
+            let r3 = match self.elbow_roots(&wp.norm()) {
                 Ok(r) => r,
                 Err(e) => {
                     first_error.get_or_insert(e);
                     continue;
                 }
             };
+            let wp_perp = wp - h[1] * h[1].dot(&wp);
             // R_1ᵀ R_T R(0)ᵀ on h_6 and x_6.
             let (u6, ux) = (rotate(&h[0], a1.negative(), &v6), rotate(&h[0], a1.negative(), &vx));
             let q3s = root_radians(self.phi3, &r3);
@@ -417,8 +444,9 @@ impl FamilySolver {
                 if only.is_some_and(|c| c.elbow != elbow) {
                     continue;
                 }
-                let v = rotate(&h[2], a3, &self.sp3_p) - self.sp3_q;
-                let a2 = sp1(&h[1], &v, &(w - self.pivot2), 1e-12 * self.scale).angle;
+                // (R_3 sp3_p − sp3_q)⊥ onto (E_1⁻¹ W_t − pivot2)⊥ about h_2.
+                let v = self.elbow_p * a3.cos + self.elbow_p_turned * a3.sin - self.elbow_q;
+                let a2 = sp1_orthogonal(&h[1], &v, &wp_perp, 1e-12 * self.scale).angle;
                 // Axes 2 and 3 are parallel on the ideal arm (h_3 = s3 h_2): R_2 R_3 is one
                 // rotation about h_2, by θ2 + s3 θ3.
                 let a23 = a2.plus(if self.s3 < 0.0 { a3.negative() } else { a3 });
@@ -601,12 +629,13 @@ impl FamilySolver {
         only: Option<Configuration>,
         out: &mut [Branch; 8],
     ) -> Result<usize, Unreachable> {
-        let (h, p) = (&self.h, &self.p);
+        let h = &self.h;
         let hh = h[1];
         let wt = target.transform_point(&self.w_tool);
-        // E_1 ⋯ E_6 as one rigid transform.
-        let chain_t = target.compose(&self.home_inv);
+        // R_1 ⋯ R_6.
+        let chain_r = target.rotation * self.home_inv.rotation;
         let r1 = self.shoulder_roots(&wt)?;
+        let d = wt - self.pivot1;
         let mut n = 0;
         let mut first_error = None;
         for ((a1, (shoulder, s_deg)), sigma_s) in
@@ -617,8 +646,12 @@ impl FamilySolver {
             }
             let at_shoulder = n;
             let q1 = a1.radians();
+            // E_1⁻¹ W_t − pivot2 plus p_4 − W_0's component along h.
+            let w1 = self.pivot1 + rotate(&h[0], a1.negative(), &d) - self.pivot2 + self.p4_along;
+            let w1_along = hh.dot(&w1);
+            let w1_perp = w1 - hh * w1_along;
             // R_2 ⋯ R_6 = R_h(θ2 + θ3 + θ4) R_5 R_6.
-            let rr = a1.negative().rotation(&h[0]) * chain_t.rotation;
+            let rr = a1.negative().rotation(&h[0]) * chain_r;
             let v6 = rr * h[5];
             let r5 = match self.q5_separation {
                 // h ⟂ h_5 ⟂ h_6: hᵀR_5 h_6 = A cos + B sin with ρ = 1 and sqrt(ρ² − C²) = |h × v|.
@@ -633,6 +666,12 @@ impl FamilySolver {
             let q5s = root_radians(self.phi5, &r5);
             // θ6 and θ2 + θ3 + θ4 of a wrist root.
             let rest = |a5: Angle| {
+                if self.q5_separation {
+                    // R_5ᵀ h = h cos θ5 − (h_5 × h) sin θ5; R_h(θ) h_5 = (R_2 ⋯ R_6) R_6ᵀ h_5.
+                    let a6 = sp1(&h[5], &rrt_h, &(hh * a5.cos - self.h5_x_h * a5.sin), 1e-12).angle;
+                    let t234 = sp1(&hh, &h[4], &(rr * (h[4] * a6.cos - self.h6_x_h5 * a6.sin)), 1e-12).angle;
+                    return (a6, t234);
+                }
                 let a6 = sp1(&h[5], &rrt_h, &rotate(&h[4], a5.negative(), &hh), 1e-12).angle;
                 let t234 = sp1(
                     &hh,
@@ -663,12 +702,11 @@ impl FamilySolver {
                 if only.is_some_and(|c| c.wrist != wrist) {
                     continue;
                 }
-                // p_4 carried back through E_5⁻¹, E_6⁻¹, T T(0)⁻¹ and E_1⁻¹: where E_2 E_3 put it.
-                let mut y = p[4] + rotate(&h[4], a5.negative(), &(p[3] - p[4]));
-                y = p[5] + rotate(&h[5], a6.negative(), &(y - p[5]));
-                y = chain_t.transform_point(&y);
-                y = self.pivot1 + rotate(&h[0], a1.negative(), &(y - self.pivot1));
-                let r3 = match self.elbow_roots(&(y - self.pivot2).norm()) {
+                // Where E_2 E_3 put p_4, less pivot2: E_2 E_3 E_4 turns by θ2 + θ3 + θ4 about h
+                // and carries W_0 to E_1⁻¹ W_t, so p_4 lands at E_1⁻¹ W_t + R_h(θ)(p_4 − W_0).
+                // Its components orthogonal to h and along it.
+                let y = w1_perp + self.p4_perp * t234.cos + self.p4_turned * t234.sin;
+                let r3 = match self.elbow_roots(&(w1_along * w1_along + y.norm_squared()).sqrt()) {
                     Ok(r) => r,
                     Err(e) => {
                         first_error.get_or_insert(e);
@@ -681,8 +719,8 @@ impl FamilySolver {
                     if only.is_some_and(|c| c != configuration) {
                         continue;
                     }
-                    let v = rotate(&h[2], a3, &self.sp3_p) - self.sp3_q;
-                    let a2 = sp1(&hh, &v, &(y - self.pivot2), 1e-12 * self.scale).angle;
+                    let v = self.elbow_p * a3.cos + self.elbow_p_turned * a3.sin - self.elbow_q;
+                    let a2 = sp1_orthogonal(&hh, &v, &y, 1e-12 * self.scale).angle;
                     let a3h = if self.s3 < 0.0 { a3.negative() } else { a3 };
                     let mut a4 = t234.minus(a2).minus(a3h);
                     if self.s4 < 0.0 {

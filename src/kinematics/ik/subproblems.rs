@@ -105,10 +105,14 @@ pub fn sp1(k: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>, tolerance: f64)
     // With p⊥, q⊥ the components orthogonal to k: cos ∝ p⊥·q⊥ and sin ∝ k·(p⊥ × q⊥). The
     // components are formed first: p·q − (k·p)(k·q) and k·(p × q) are equal in exact arithmetic
     // but cancel to 2 % when p and q lie within 1e-7 of the axis (a wrist near its singularity).
-    let pp = p - k * k.dot(p);
-    let qp = q - k * k.dot(q);
-    let c = pp.dot(&qp);
-    let s = k.dot(&pp.cross(&qp));
+    sp1_orthogonal(k, &(p - k * k.dot(p)), &(q - k * k.dot(q)), tolerance)
+}
+
+/// [`sp1`] of p and q already orthogonal to k (their components along k left out).
+#[inline]
+pub fn sp1_orthogonal(k: &Vector3<f64>, pp: &Vector3<f64>, qp: &Vector3<f64>, tolerance: f64) -> Sp1 {
+    let c = pp.dot(qp);
+    let s = k.dot(&pp.cross(qp));
     // sqrt, not hypot: no overflow at these magnitudes, and glibc's hypot is five times slower.
     let n = (c * c + s * s).sqrt();
     if n <= tolerance * tolerance || !n.is_finite() {
