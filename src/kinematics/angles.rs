@@ -27,43 +27,53 @@ pub fn wrap_to_pi(angle: f64) -> f64 {
 /// atan2(y, x) in (−π, π], within 2 ulps of libm's (tested): the closed-form inverse turns
 /// about 20 (cos, sin) pairs into joint values per pose, and glibc's correctly rounded atan2
 /// (~175 instructions) was a quarter of its time. t = |y|/|x| (or its inverse) is reduced to
-/// u = (t − c)/(1 + t c) around a c = k/8 near t, |u| ≤ 1/8 (1/16 but for the f32 rounding of
-/// k), whose series to u¹⁵ is exact to 1e-17·u; atan(k/8) comes from a table.
+/// u = (t − c)/(1 + t c) around the nearest c = k/16, |u| ≤ 1/32, whose series to u¹¹ is
+/// exact to 1e-19·u; atan(k/16) comes from a table.
 #[inline]
 pub fn fast_atan2(y: f64, x: f64) -> f64 {
-    // atan(k/8), k = 0..8 (correctly rounded).
-    const TABLE: [f64; 9] = [
+    // atan(k/16), k = 0..16 (correctly rounded).
+    const TABLE: [f64; 17] = [
         0.0,
+        0.06241880999595735,
         0.12435499454676144,
+        0.18534794999569476,
         0.24497866312686414,
+        0.3028848683749714,
         0.35877067027057225,
+        0.4124104415973873,
         0.4636476090008061,
+        0.5123894603107377,
         0.5585993153435624,
+        0.6022873461349642,
         0.6435011087932844,
+        0.6823165548747481,
         0.7188299996216245,
+        0.7531512809621944,
         std::f64::consts::FRAC_PI_4,
     ];
     let (ax, ay) = (x.abs(), y.abs());
     let (num, den, swapped) = if ay > ax { (ax, ay, true) } else { (ay, ax, false) };
-    // Zero, non-finite, or beyond f32's range (the quotient that picks k is taken in f32).
+    // Zero, non-finite, or extreme (libm's).
     if !(1e-30..1e30).contains(&den) || num.is_nan() {
         return y.atan2(x);
     }
-    // k from an f32 quotient (any k within one of the nearest keeps |u| ≤ 1/8), and
-    // u = (t − c)/(1 + t c) = (num − c den)/(den + c num): one f64 division.
-    let k = ((num as f32 / den as f32) * 8.0 + 0.5) as usize;
-    let c = k.min(8) as f64 * 0.125;
+    // 16 t rounded to the integer k by adding 1.5 · 2⁵² (whose ulp is 1: k is the low bits of
+    // the sum, no float-to-integer conversion), then u = (t − c)/(1 + t c) =
+    // (num − c den)/(den + c num).
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let sum = num / den * 16.0 + ROUND;
+    let k = (sum.to_bits() & 31) as usize;
+    let c = (sum - ROUND) * 0.0625;
     let u = (num - c * den) / (den + c * num);
     let u2 = u * u;
-    // Horner in u² to u¹⁹ (the next term, u²¹/21, is below 1e-20·u for |u| ≤ 1/8).
-    const C: [f64; 9] =
-        [-1.0 / 3.0, 1.0 / 5.0, -1.0 / 7.0, 1.0 / 9.0, -1.0 / 11.0, 1.0 / 13.0, -1.0 / 15.0, 1.0 / 17.0, -1.0 / 19.0];
-    let mut poly = C[8];
-    for c in C[..8].iter().rev() {
+    // Horner in u² to u¹¹ (the next term, u¹³/13, is below 1e-19·u for |u| ≤ 1/32).
+    const C: [f64; 5] = [-1.0 / 3.0, 1.0 / 5.0, -1.0 / 7.0, 1.0 / 9.0, -1.0 / 11.0];
+    let mut poly = C[4];
+    for c in C[..4].iter().rev() {
         poly = poly * u2 + c;
     }
     let series = u + u * u2 * poly;
-    let mut r = TABLE[k.min(8)] + series;
+    let mut r = TABLE[k.min(16)] + series;
     if swapped {
         r = std::f64::consts::FRAC_PI_2 - r;
     }
