@@ -303,18 +303,19 @@ impl InverseKinematics {
     /// consecutive branches with the same leading angles; refines those the ideal arm leaves
     /// beyond tolerance.
     fn verify_all(&self, cf: &ClosedForm, target: &Pose, branches: &[Branch], out: &mut Solutions) {
-        let mut prefix = [Pose::identity(); 6];
+        let mut prefix = [Pose::identity(); 5];
         for (k, b) in branches.iter().enumerate() {
             // The solver says how many leading angles repeat the previous branch's.
             let shared = if k == 0 { 0 } else { b.shared.min(5) };
-            for i in shared..6 {
+            for i in shared..5 {
                 prefix[i] = if i == 0 {
                     self.chain.step(self.chain.start(), 0, b.angles[0])
                 } else {
                     self.chain.step(&prefix[i - 1], i, b.angles[i])
                 };
             }
-            let reached = prefix[5];
+            // The tool frame is no branch's prefix: not stored.
+            let reached = self.chain.step(&prefix[4], 5, b.angles[5]);
             let (position_error, orientation_error) = pose_errors(target, &reached);
             let q = b.q;
             if position_error <= self.accept.position && orientation_error <= self.accept.orientation {
