@@ -96,6 +96,8 @@ const REACH_SLACK: f64 = 1e-9;
 struct OrthoWrist {
     e3: Vector3<f64>,
     phi0: Angle,
+    /// 2φ0.
+    two_phi0: Angle,
     /// x_6 and h_6 × x_6 in the frame's coordinates (e_4, e_5, e_3).
     x6: [f64; 3],
     y6: [f64; 3],
@@ -223,12 +225,13 @@ impl FamilySolver {
         let off_h2 = |v: &Vector3<f64>| v - h[1] * h[1].dot(v);
         let elbow_p = off_h2(&sp3_p);
         let x6 = perpendicular(&h[5]);
-        let ortho_wrist = wrist_mirror.map(|_| {
+        let ortho_wrist = wrist_mirror.map(|two_phi0| {
             let e3 = h[3].cross(&h[4]).normalize();
             let coords = |v: &Vector3<f64>| [h[3].dot(v), h[4].dot(v), e3.dot(v)];
             OrthoWrist {
                 e3,
                 phi0: sp1(&h[4], &h[5], &h[3], 1e-12).angle,
+                two_phi0,
                 x6: coords(&x6),
                 y6: coords(&h[5].cross(&x6)),
             }
@@ -405,6 +408,9 @@ impl FamilySolver {
         [(label(up0), degenerate), (label(!up0), degenerate)]
     }
 
+    // Index loops over each pair of roots: array iterators copy the pairs and keep their own
+    // counters.
+    #[allow(clippy::needless_range_loop)]
     fn spherical_parallel(
         &self,
         target: &Pose,
@@ -418,9 +424,9 @@ impl FamilySolver {
         let d = wt - self.pivot1;
         let mut n = 0;
         let mut first_error = None;
-        for ((a1, (shoulder, s_deg)), sigma_s) in
-            r1.roots.into_iter().zip(self.shoulder_labels(&r1.slope)).zip(r1.slope)
-        {
+        let shoulders = self.shoulder_labels(&r1.slope);
+        for i1 in 0..2 {
+            let (a1, (shoulder, s_deg), sigma_s) = (r1.roots[i1], shoulders[i1], r1.slope[i1]);
             if only.is_some_and(|c| c.shoulder != shoulder) {
                 continue;
             }
@@ -440,7 +446,9 @@ impl FamilySolver {
             // R_1ᵀ R_T R(0)ᵀ on h_6 and x_6.
             let (u6, ux) = (rotate(&h[0], a1.negative(), &v6), rotate(&h[0], a1.negative(), &vx));
             let q3s = root_radians(self.phi3, &r3);
-            for ((a3, q3), (elbow, e_deg)) in r3.roots.into_iter().zip(q3s).zip(self.elbow_labels(&r3, sigma_s)) {
+            let elbows = self.elbow_labels(&r3, sigma_s);
+            for i3 in 0..2 {
+                let (a3, q3, (elbow, e_deg)) = (r3.roots[i3], q3s[i3], elbows[i3]);
                 if only.is_some_and(|c| c.elbow != elbow) {
                     continue;
                 }
@@ -547,20 +555,12 @@ impl FamilySolver {
                 let norm = (c * c + s * s).sqrt();
                 let a6 = if norm > 0.0 { Angle { cos: c / norm, sin: s / norm } } else { Angle::ZERO };
                 let (q4, q5, q6) = (a4.radians(), a5.radians(), a6.radians());
-                let two_phi0 = o.phi0.plus(o.phi0);
                 let ([p1, p2, p3], [q1, q2, q3]) = prefix;
-                // σ_w = −|h_4 × t| < 0 for the first solution: it is the negative wrist.
-                for (angles, qs, wrist) in [
-                    ([a4, a5, a6], [q4, q5, q6], Wrist::Negative),
-                    (
-                        [a4.flip(), two_phi0.minus(a5), a6.flip()],
-                        [wrap_to_pi(q4 + PI), wrap_to_pi(self.wrist_mirror_radians - q5), wrap_to_pi(q6 + PI)],
-                        Wrist::Positive,
-                    ),
-                ] {
+                // Each solution written where it goes.
+                let mut put = |angles: [Angle; 3], qs: [f64; 3], wrist: Wrist| {
                     let configuration = Configuration { shoulder, elbow, wrist };
                     if only.is_some_and(|c| c != configuration) {
-                        continue;
+                        return;
                     }
                     out[n] = Branch {
                         angles: [p1, p2, p3, angles[0], angles[1], angles[2]],
@@ -571,7 +571,14 @@ impl FamilySolver {
                     };
                     shared = 3;
                     n += 1;
-                }
+                };
+                // σ_w = −|h_4 × t| < 0 for the first solution: it is the negative wrist.
+                put([a4, a5, a6], [q4, q5, q6], Wrist::Negative);
+                put(
+                    [a4.flip(), o.two_phi0.minus(a5), a6.flip()],
+                    [wrap_to_pi(q4 + PI), wrap_to_pi(self.wrist_mirror_radians - q5), wrap_to_pi(q6 + PI)],
+                    Wrist::Positive,
+                );
                 return n;
             }
         }
@@ -623,6 +630,9 @@ impl FamilySolver {
         n
     }
 
+    // Index loops over each pair of roots: array iterators copy the pairs and keep their own
+    // counters.
+    #[allow(clippy::needless_range_loop)]
     fn three_parallel(
         &self,
         target: &Pose,
@@ -638,9 +648,9 @@ impl FamilySolver {
         let d = wt - self.pivot1;
         let mut n = 0;
         let mut first_error = None;
-        for ((a1, (shoulder, s_deg)), sigma_s) in
-            r1.roots.into_iter().zip(self.shoulder_labels(&r1.slope)).zip(r1.slope)
-        {
+        let shoulders = self.shoulder_labels(&r1.slope);
+        for i1 in 0..2 {
+            let (a1, (shoulder, s_deg), sigma_s) = (r1.roots[i1], shoulders[i1], r1.slope[i1]);
             if only.is_some_and(|c| c.shoulder != shoulder) {
                 continue;
             }
@@ -697,7 +707,9 @@ impl FamilySolver {
                     ([r5.roots[1], b6, u234], [q5s[1], b6.radians(), u234.radians()])
                 }
             };
-            for (([a5, a6, t234], [q5, q6, t234q]), positive) in [(first, positive0), (second, !positive0)] {
+            for i5 in 0..2 {
+                let (([a5, a6, t234], [q5, q6, t234q]), positive) =
+                    if i5 == 0 { (first, positive0) } else { (second, !positive0) };
                 let wrist = if positive { Wrist::Positive } else { Wrist::Negative };
                 if only.is_some_and(|c| c.wrist != wrist) {
                     continue;
@@ -714,7 +726,9 @@ impl FamilySolver {
                     }
                 };
                 let q3s = root_radians(self.phi3, &r3);
-                for ((a3, q3), (elbow, e_deg)) in r3.roots.into_iter().zip(q3s).zip(self.elbow_labels(&r3, sigma_s)) {
+                let elbows = self.elbow_labels(&r3, sigma_s);
+                for i3 in 0..2 {
+                    let (a3, q3, (elbow, e_deg)) = (r3.roots[i3], q3s[i3], elbows[i3]);
                     let configuration = Configuration { shoulder, elbow, wrist };
                     if only.is_some_and(|c| c != configuration) {
                         continue;
