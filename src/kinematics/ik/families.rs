@@ -18,8 +18,10 @@
 //! is fixed by E_5, E_6 and rotations about h keep components along h, so q1 comes from W_t as
 //! above (subproblem 4); then hᵀR_1ᵀ R_T R(0)ᵀ h_6 = hᵀR_5 h_6 gives q5 (subproblem 4: the wrist),
 //! R_6 (R_1ᵀR_T R(0)ᵀ)ᵀh = R_5ᵀ h gives q6 (subproblem 1), the rotation q2 + q3 + q4 about h follows
-//! (subproblem 1), and a point p_4 of axis 4, which E_4 fixes, lands where E_2 E_3 must carry it:
-//! q3 by subproblem 3 (the elbow), q2 by subproblem 1, q4 from the sum.
+//! (subproblem 1), and a point p_4 of axis 4, which E_4 fixes, lands where E_2 E_3 must carry it
+//! (E_2 E_3 E_4 turns by θ2 + θ3 + θ4 about h and carries W_0 to E_1⁻¹W_t: p_4 lands at
+//! E_1⁻¹W_t + R_h(θ2 + θ3 + θ4)(p_4 − W_0)): q3 by subproblem 3 (the elbow), q2 by subproblem 1,
+//! q4 from the sum.
 //!
 //! **Labels**, the same geometric signs for every family (each subproblem's two roots have
 //! opposite signs of its derivative, and each sign changes only through its singularity):
@@ -519,7 +521,7 @@ impl FamilySolver {
     /// The two wrist solutions of a spherical wrist: `target6` and `rwx` are R_4 R_5 R_6 h_6
     /// and R_4 R_5 R_6 x_6 (= (R_1 R_2 R_3)ᵀ R_T R(0)ᵀ on h_6 and x_6).
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     fn wrist(
         &self,
         target6: &Vector3<f64>,
@@ -715,8 +717,8 @@ impl FamilySolver {
                     continue;
                 }
                 // Where E_2 E_3 put p_4, less pivot2: E_2 E_3 E_4 turns by θ2 + θ3 + θ4 about h
-                // and carries W_0 to E_1⁻¹ W_t, so p_4 lands at E_1⁻¹ W_t + R_h(θ)(p_4 − W_0).
-                // Its components orthogonal to h and along it.
+                // and carries W_0 to E_1⁻¹ W_t, so p_4 lands at E_1⁻¹ W_t + R_h(θ)(p_4 − W_0): y is
+                // its component orthogonal to h, w1_along the one along h.
                 let y = w1_perp + self.p4_perp * t234.cos + self.p4_turned * t234.sin;
                 let r3 = match self.elbow_roots(&(w1_along * w1_along + y.norm_squared()).sqrt()) {
                     Ok(r) => r,
