@@ -806,7 +806,7 @@ impl FamilySolver {
 }
 
 /// The two roots φ ± δ of a subproblem whose φ is a constant of the arm, in radians.
-#[inline]
+#[inline(always)]
 fn root_radians(phi: f64, r: &TwoRoots) -> [f64; 2] {
     if r.amplitude == 0.0 {
         return [0.0; 2];
