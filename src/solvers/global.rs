@@ -461,16 +461,27 @@ impl Graph<'_> {
 /// Every joint vector q + 2πk (per joint) inside the limits, at most [`MAX_REPRESENTATIVES`].
 fn representatives(q: &[f64; 6], limits: &[JointLimit], out: &mut Vec<[f64; 6]>) {
     out.clear();
-    out.push([0.0; 6]);
     let tau = std::f64::consts::TAU;
+    // Per joint the turns k with lower ≤ q + 2πk ≤ upper, lo..=hi.
+    let mut turns = [(0i64, 0i64); 6];
+    let mut single = true;
     for k in 0..6 {
         let l = &limits[k];
-        let lo = ((l.lower - q[k]) / tau).ceil() as i64;
-        let hi = ((l.upper - q[k]) / tau).floor() as i64;
+        let lo = ceil_to_i64((l.lower - q[k]) / tau);
+        let hi = floor_to_i64((l.upper - q[k]) / tau);
         if lo > hi {
-            out.clear();
             return;
         }
+        single &= lo == hi;
+        turns[k] = (lo, hi);
+    }
+    // The common case: one turn per joint, one representative.
+    if single {
+        out.push(std::array::from_fn(|k| q[k] + turns[k].0 as f64 * tau));
+        return;
+    }
+    out.push([0.0; 6]);
+    for (k, &(lo, hi)) in turns.iter().enumerate() {
         let n = out.len();
         for turn in lo..=hi {
             for r in 0..n {
@@ -487,6 +498,22 @@ fn representatives(q: &[f64; 6], limits: &[JointLimit], out: &mut Vec<[f64; 6]>)
             }
         }
     }
+}
+
+/// `x.ceil() as i64` (saturating, NaN to 0) without the rounding call: the truncation, raised
+/// by one when it lies below `x`.
+#[inline]
+fn ceil_to_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) < x { t.saturating_add(1) } else { t }
+}
+
+/// `x.floor() as i64` (saturating, NaN to 0) without the rounding call: the truncation,
+/// lowered by one when it lies above `x`.
+#[inline]
+fn floor_to_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t.saturating_sub(1) } else { t }
 }
 
 fn branch_index(c: Configuration) -> u8 {
@@ -1093,6 +1120,41 @@ mod tests {
                 count += a.nodes.len();
             }
             assert!(count >= least, "{count} nodes");
+        }
+    }
+
+    #[test]
+    fn the_integer_rounding_matches_ceil_and_floor() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.0 - f64::EPSILON,
+            -1.0 + f64::EPSILON / 2.0,
+            1.0 + f64::EPSILON,
+            -1.0 - f64::EPSILON,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            4503599627370495.5,
+            -4503599627370495.5,
+            9.3e18,
+            -9.3e18,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        xs.extend((0..10_000).map(|_| rng.gen_range(-5.0..5.0)));
+        xs.extend((0..1_000).map(|_| rng.gen_range(-5.0..5.0f64).round()));
+        for x in xs {
+            assert_eq!(ceil_to_i64(x), x.ceil() as i64, "{x}");
+            assert_eq!(floor_to_i64(x), x.floor() as i64, "{x}");
         }
     }
 
