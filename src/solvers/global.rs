@@ -278,7 +278,7 @@ struct Layer {
 const BLOCK: usize = 8;
 
 /// The nodes of one branch sorted by the value of one joint, the key, with the bounding box of
-/// their joint values and of every [`BLOCK`] consecutive ones.
+/// their joint values and of every [`BLOCK`] consecutive ones, each widened by the reach.
 #[derive(Default)]
 struct Sorted {
     key: usize,
@@ -286,16 +286,26 @@ struct Sorted {
     node: Vec<u32>,
     /// Their key values.
     value: Vec<f64>,
-    /// Per block: the least and the largest value of each joint.
+    /// Per block: the least value of each joint less its reach, and the largest plus its reach.
     boxes: Vec<([f64; 6], [f64; 6])>,
     /// The same over the whole branch.
     whole: ([f64; 6], [f64; 6]),
 }
 
-/// Whether a box of joint values comes within `reach` of `q` in every joint.
+/// Whether `q` lies inside a (widened) box of joint values in every joint.
 #[inline]
-fn near_box(q: &[f64; 6], (lo, hi): &([f64; 6], [f64; 6]), reach: &[f64; 6]) -> bool {
-    (0..6).all(|k| q[k] >= lo[k] - reach[k] && q[k] <= hi[k] + reach[k])
+fn near_box(q: &[f64; 6], (lo, hi): &([f64; 6], [f64; 6])) -> bool {
+    (0..6).all(|k| q[k] >= lo[k] && q[k] <= hi[k])
+}
+
+/// The steps widened by a relative 1e-9: the reach of the pruning tests.
+fn reach_of(step: &[f64; 6]) -> [f64; 6] {
+    step.map(|s| s * (1.0 + 1e-9))
+}
+
+/// A bounding box widened by `reach` in every joint.
+fn widened((lo, hi): ([f64; 6], [f64; 6]), reach: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+    (std::array::from_fn(|k| lo[k] - reach[k]), std::array::from_fn(|k| hi[k] + reach[k]))
 }
 
 /// The bounding box of some nodes' joint values.
@@ -317,6 +327,7 @@ impl Layer {
     /// of an edge (all within `step` of the target in every joint) are a short contiguous run.
     fn index(&mut self, step: &[f64; 6]) {
         let nodes = &self.nodes;
+        let reach = reach_of(step);
         let mut members: [Vec<u32>; 8] = Default::default();
         for (k, n) in nodes.iter().enumerate() {
             members[n.branch as usize].push(k as u32);
@@ -336,8 +347,11 @@ impl Layer {
                 pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let node: Vec<u32> = pairs.iter().map(|p| p.1).collect();
                 let value = pairs.iter().map(|p| p.0).collect();
-                let boxes = node.chunks(BLOCK).map(|c| bounding_box(c.iter().map(|&n| &nodes[n as usize]))).collect();
-                Sorted { key, node, value, boxes, whole }
+                let boxes = node
+                    .chunks(BLOCK)
+                    .map(|c| widened(bounding_box(c.iter().map(|&n| &nodes[n as usize])), &reach))
+                    .collect();
+                Sorted { key, node, value, boxes, whole: widened(whole, &reach) }
             })
             .collect();
     }
@@ -435,7 +449,7 @@ impl Graph<'_> {
         let b = &here.nodes[target];
         let branches = if self.branch_change[layer] { 0..8 } else { b.branch as usize..b.branch as usize + 1 };
         for sorted in &prev.sorted[branches] {
-            if sorted.node.is_empty() || !near_box(&b.q, &sorted.whole, &self.reach) {
+            if sorted.node.is_empty() || !near_box(&b.q, &sorted.whole) {
                 continue;
             }
             let (v, r) = (b.q[sorted.key], self.reach[sorted.key]);
@@ -445,7 +459,7 @@ impl Graph<'_> {
                 continue;
             }
             for block in lo / BLOCK..=(hi - 1) / BLOCK {
-                if !near_box(&b.q, &sorted.boxes[block], &self.reach) {
+                if !near_box(&b.q, &sorted.boxes[block]) {
                     continue;
                 }
                 for &n in &sorted.node[(block * BLOCK).max(lo)..((block + 1) * BLOCK).min(hi)] {
@@ -778,7 +792,7 @@ pub fn run_with_threads(
     let graph = Graph {
         layers,
         step,
-        reach: step.map(|s| s * (1.0 + 1e-9)),
+        reach: reach_of(&step),
         branch_change,
         motion: w.motion,
         threads,
