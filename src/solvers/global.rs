@@ -400,8 +400,13 @@ impl Edges for Graph<'_> {
     }
 
     /// [`Edges::relax`] with the same sources and the same order, each target's search
-    /// inlined, the targets cut into one contiguous share per thread.
+    /// inlined, the targets cut into one contiguous share per thread. With a motion weight
+    /// ≥ 0 (every edge cost ≥ 0) a source whose accumulated cost is already no less than the
+    /// target's best so far cannot become its best, nor can any source of a block or branch
+    /// whose least accumulated cost is: those are skipped before their edge is computed.
     fn relax(&self, layer: usize, cost: &[f64], node_cost: &[f64], next: &mut [f64], from: &mut [u32]) {
+        let prune = self.motion >= 0.0;
+        let least = if prune { Least::of(&self.layers[layer - 1], cost) } else { Least::default() };
         let share = |first: usize, next: &mut [f64], from: &mut [u32]| {
             for (k, (nx, fr)) in next.iter_mut().zip(from.iter_mut()).enumerate() {
                 let t = first + k;
@@ -409,14 +414,19 @@ impl Edges for Graph<'_> {
                 if !c.is_finite() {
                     continue;
                 }
-                let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
-                self.each_source(layer, t, |s, e| {
-                    let total = cost[s] + e;
-                    if total < best {
-                        best = total;
-                        arg = s as u32;
-                    }
-                });
+                let (best, arg) = if prune {
+                    self.cheapest_source(layer, t, cost, &least)
+                } else {
+                    let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
+                    self.each_source(layer, t, |s, e| {
+                        let total = cost[s] + e;
+                        if total < best {
+                            best = total;
+                            arg = s as u32;
+                        }
+                    });
+                    (best, arg)
+                };
                 if arg != u32::MAX {
                     *nx = best + c;
                     *fr = arg;
@@ -441,7 +451,79 @@ impl Edges for Graph<'_> {
     }
 }
 
+/// The least accumulated cost of the previous layer's nodes per branch and per block of its
+/// sorted list (`f64::INFINITY` where none is reached).
+#[derive(Default)]
+struct Least {
+    branch: [f64; 8],
+    /// Per branch, per block.
+    block: Vec<Vec<f64>>,
+}
+
+impl Least {
+    fn of(prev: &Layer, cost: &[f64]) -> Self {
+        let mut least = Least { branch: [f64::INFINITY; 8], block: Vec::with_capacity(prev.sorted.len()) };
+        for (g, sorted) in prev.sorted.iter().enumerate() {
+            let blocks: Vec<f64> = sorted
+                .node
+                .chunks(BLOCK)
+                .map(|c| c.iter().map(|&n| cost[n as usize]).fold(f64::INFINITY, f64::min))
+                .collect();
+            least.branch[g] = blocks.iter().copied().fold(f64::INFINITY, f64::min);
+            least.block.push(blocks);
+        }
+        least
+    }
+}
+
 impl Graph<'_> {
+    /// The cheapest `cost[source] + edge` into `target` of `layer` and its source (the first in
+    /// [`Self::each_source`]'s order on a tie; `u32::MAX` when there is none), skipping the
+    /// sources, blocks and branches whose least accumulated cost is no less than the best so
+    /// far: exact when every edge cost is ≥ 0 (`cost + edge ≥ cost` in floating point then).
+    #[inline(always)]
+    fn cheapest_source(&self, layer: usize, target: usize, cost: &[f64], least: &Least) -> (f64, u32) {
+        let (prev, here) = (&self.layers[layer - 1], &self.layers[layer]);
+        let b = &here.nodes[target];
+        let branches = if self.branch_change[layer] { 0..8 } else { b.branch as usize..b.branch as usize + 1 };
+        let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
+        for g in branches {
+            let sorted = &prev.sorted[g];
+            if sorted.node.is_empty() || least.branch[g] >= best || !near_box(&b.q, &sorted.whole) {
+                continue;
+            }
+            let (v, r) = (b.q[sorted.key], self.reach[sorted.key]);
+            let lo = sorted.value.partition_point(|&x| x < v - r);
+            let hi = sorted.value.partition_point(|&x| x <= v + r);
+            if lo >= hi {
+                continue;
+            }
+            let (first, last) = (lo / BLOCK, (hi - 1) / BLOCK);
+            for (block, (&floor, bounds)) in
+                least.block[g][first..=last].iter().zip(&sorted.boxes[first..=last]).enumerate()
+            {
+                let block = first + block;
+                if floor >= best || !near_box(&b.q, bounds) {
+                    continue;
+                }
+                for &n in &sorted.node[(block * BLOCK).max(lo)..((block + 1) * BLOCK).min(hi)] {
+                    let c = cost[n as usize];
+                    if c >= best {
+                        continue;
+                    }
+                    if let Some(e) = self.edge(&prev.nodes[n as usize], b) {
+                        let total = c + e;
+                        if total < best {
+                            best = total;
+                            arg = n;
+                        }
+                    }
+                }
+            }
+        }
+        (best, arg)
+    }
+
     /// Calls `f(source, cost)` for every edge into `target` of `layer` (see [`Edges::sources`]).
     #[inline(always)]
     fn each_source(&self, layer: usize, target: usize, mut f: impl FnMut(usize, f64)) {
