@@ -576,24 +576,26 @@ fn representatives(q: &[f64; 6], limits: &[JointLimit], out: &mut Vec<[f64; 6]>)
         out.push(std::array::from_fn(|k| q[k] + turns[k].0 as f64 * tau));
         return;
     }
-    out.push([0.0; 6]);
+    // Per joint: the rows so far take its first turn, then copies of them each further turn
+    // while there is room.
+    let mut rows = [[0.0; 6]; MAX_REPRESENTATIVES];
+    let mut len = 1;
     for (k, &(lo, hi)) in turns.iter().enumerate() {
-        let n = out.len();
-        for turn in lo..=hi {
-            for r in 0..n {
-                if out.len() >= MAX_REPRESENTATIVES && turn > lo {
-                    break;
-                }
-                let mut v = out[r];
-                v[k] = q[k] + turn as f64 * tau;
-                if turn == lo {
-                    out[r] = v;
-                } else {
-                    out.push(v);
-                }
+        let n = len;
+        let first = q[k] + lo as f64 * tau;
+        rows[..n].iter_mut().for_each(|row| row[k] = first);
+        let mut turn = lo;
+        while turn < hi && len < MAX_REPRESENTATIVES {
+            turn += 1;
+            let v = q[k] + turn as f64 * tau;
+            for r in 0..n.min(MAX_REPRESENTATIVES - len) {
+                rows[len] = rows[r];
+                rows[len][k] = v;
+                len += 1;
             }
         }
     }
+    out.extend_from_slice(&rows[..len]);
 }
 
 /// `x.ceil() as i64` (saturating, NaN to 0) without the rounding call: the truncation, raised
