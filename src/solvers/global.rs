@@ -341,10 +341,19 @@ impl Layer {
                 let whole = bounding_box(node.iter().map(|&n| &nodes[n as usize]));
                 let spread = |k: usize| (whole.1[k] - whole.0[k]) / step[k];
                 let key = (0..6).max_by(|&a, &b| spread(a).total_cmp(&spread(b))).unwrap_or(0);
-                let mut pairs: Vec<(f64, u32)> = node.iter().map(|&n| (nodes[n as usize].q[key], n)).collect();
+                // Each key value with the integer whose order is that of `f64::total_cmp`.
+                let mut keyed: Vec<(i64, f64, u32)> = node
+                    .iter()
+                    .map(|&n| {
+                        let x = nodes[n as usize].q[key];
+                        let bits = x.to_bits() as i64;
+                        (bits ^ (((bits >> 63) as u64) >> 1) as i64, x, n)
+                    })
+                    .collect();
                 // Stable, on node indices in increasing order: ties stay in index order. Along
                 // the angle the key runs in long monotone stretches, which a stable sort merges.
-                pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+                keyed.sort_by_key(|p| p.0);
+                let pairs: Vec<(f64, u32)> = keyed.into_iter().map(|p| (p.1, p.2)).collect();
                 let node: Vec<u32> = pairs.iter().map(|p| p.1).collect();
                 let value = pairs.iter().map(|p| p.0).collect();
                 let boxes = node
