@@ -278,7 +278,7 @@ struct Layer {
 const BLOCK: usize = 8;
 
 /// The nodes of one branch sorted by the value of one joint, the key, with the bounding box of
-/// their joint values and of every [`BLOCK`] consecutive ones.
+/// their joint values and of every [`BLOCK`] consecutive ones, each widened by the reach.
 #[derive(Default)]
 struct Sorted {
     key: usize,
@@ -286,16 +286,26 @@ struct Sorted {
     node: Vec<u32>,
     /// Their key values.
     value: Vec<f64>,
-    /// Per block: the least and the largest value of each joint.
+    /// Per block: the least value of each joint less its reach, and the largest plus its reach.
     boxes: Vec<([f64; 6], [f64; 6])>,
     /// The same over the whole branch.
     whole: ([f64; 6], [f64; 6]),
 }
 
-/// Whether a box of joint values comes within `reach` of `q` in every joint.
+/// Whether `q` lies inside a (widened) box of joint values in every joint.
 #[inline]
-fn near_box(q: &[f64; 6], (lo, hi): &([f64; 6], [f64; 6]), reach: &[f64; 6]) -> bool {
-    (0..6).all(|k| q[k] >= lo[k] - reach[k] && q[k] <= hi[k] + reach[k])
+fn near_box(q: &[f64; 6], (lo, hi): &([f64; 6], [f64; 6])) -> bool {
+    (0..6).all(|k| q[k] >= lo[k] && q[k] <= hi[k])
+}
+
+/// The steps widened by a relative 1e-9: the reach of the pruning tests.
+fn reach_of(step: &[f64; 6]) -> [f64; 6] {
+    step.map(|s| s * (1.0 + 1e-9))
+}
+
+/// A bounding box widened by `reach` in every joint.
+fn widened((lo, hi): ([f64; 6], [f64; 6]), reach: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+    (std::array::from_fn(|k| lo[k] - reach[k]), std::array::from_fn(|k| hi[k] + reach[k]))
 }
 
 /// The bounding box of some nodes' joint values.
@@ -317,6 +327,7 @@ impl Layer {
     /// of an edge (all within `step` of the target in every joint) are a short contiguous run.
     fn index(&mut self, step: &[f64; 6]) {
         let nodes = &self.nodes;
+        let reach = reach_of(step);
         let mut members: [Vec<u32>; 8] = Default::default();
         for (k, n) in nodes.iter().enumerate() {
             members[n.branch as usize].push(k as u32);
@@ -330,14 +341,26 @@ impl Layer {
                 let whole = bounding_box(node.iter().map(|&n| &nodes[n as usize]));
                 let spread = |k: usize| (whole.1[k] - whole.0[k]) / step[k];
                 let key = (0..6).max_by(|&a, &b| spread(a).total_cmp(&spread(b))).unwrap_or(0);
-                let mut pairs: Vec<(f64, u32)> = node.iter().map(|&n| (nodes[n as usize].q[key], n)).collect();
+                // Each key value with the integer whose order is that of `f64::total_cmp`.
+                let mut keyed: Vec<(i64, f64, u32)> = node
+                    .iter()
+                    .map(|&n| {
+                        let x = nodes[n as usize].q[key];
+                        let bits = x.to_bits() as i64;
+                        (bits ^ (((bits >> 63) as u64) >> 1) as i64, x, n)
+                    })
+                    .collect();
                 // Stable, on node indices in increasing order: ties stay in index order. Along
                 // the angle the key runs in long monotone stretches, which a stable sort merges.
-                pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+                keyed.sort_by_key(|p| p.0);
+                let pairs: Vec<(f64, u32)> = keyed.into_iter().map(|p| (p.1, p.2)).collect();
                 let node: Vec<u32> = pairs.iter().map(|p| p.1).collect();
                 let value = pairs.iter().map(|p| p.0).collect();
-                let boxes = node.chunks(BLOCK).map(|c| bounding_box(c.iter().map(|&n| &nodes[n as usize]))).collect();
-                Sorted { key, node, value, boxes, whole }
+                let boxes = node
+                    .chunks(BLOCK)
+                    .map(|c| widened(bounding_box(c.iter().map(|&n| &nodes[n as usize])), &reach))
+                    .collect();
+                Sorted { key, node, value, boxes, whole: widened(whole, &reach) }
             })
             .collect();
     }
@@ -386,8 +409,13 @@ impl Edges for Graph<'_> {
     }
 
     /// [`Edges::relax`] with the same sources and the same order, each target's search
-    /// inlined, the targets cut into one contiguous share per thread.
+    /// inlined, the targets cut into one contiguous share per thread. With a motion weight
+    /// ≥ 0 (every edge cost ≥ 0) a source whose accumulated cost is already no less than the
+    /// target's best so far cannot become its best, nor can any source of a block or branch
+    /// whose least accumulated cost is: those are skipped before their edge is computed.
     fn relax(&self, layer: usize, cost: &[f64], node_cost: &[f64], next: &mut [f64], from: &mut [u32]) {
+        let prune = self.motion >= 0.0;
+        let least = if prune { Least::of(&self.layers[layer - 1], cost) } else { Least::default() };
         let share = |first: usize, next: &mut [f64], from: &mut [u32]| {
             for (k, (nx, fr)) in next.iter_mut().zip(from.iter_mut()).enumerate() {
                 let t = first + k;
@@ -395,14 +423,19 @@ impl Edges for Graph<'_> {
                 if !c.is_finite() {
                     continue;
                 }
-                let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
-                self.each_source(layer, t, |s, e| {
-                    let total = cost[s] + e;
-                    if total < best {
-                        best = total;
-                        arg = s as u32;
-                    }
-                });
+                let (best, arg) = if prune {
+                    self.cheapest_source(layer, t, cost, &least)
+                } else {
+                    let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
+                    self.each_source(layer, t, |s, e| {
+                        let total = cost[s] + e;
+                        if total < best {
+                            best = total;
+                            arg = s as u32;
+                        }
+                    });
+                    (best, arg)
+                };
                 if arg != u32::MAX {
                     *nx = best + c;
                     *fr = arg;
@@ -427,7 +460,79 @@ impl Edges for Graph<'_> {
     }
 }
 
+/// The least accumulated cost of the previous layer's nodes per branch and per block of its
+/// sorted list (`f64::INFINITY` where none is reached).
+#[derive(Default)]
+struct Least {
+    branch: [f64; 8],
+    /// Per branch, per block.
+    block: Vec<Vec<f64>>,
+}
+
+impl Least {
+    fn of(prev: &Layer, cost: &[f64]) -> Self {
+        let mut least = Least { branch: [f64::INFINITY; 8], block: Vec::with_capacity(prev.sorted.len()) };
+        for (g, sorted) in prev.sorted.iter().enumerate() {
+            let blocks: Vec<f64> = sorted
+                .node
+                .chunks(BLOCK)
+                .map(|c| c.iter().map(|&n| cost[n as usize]).fold(f64::INFINITY, f64::min))
+                .collect();
+            least.branch[g] = blocks.iter().copied().fold(f64::INFINITY, f64::min);
+            least.block.push(blocks);
+        }
+        least
+    }
+}
+
 impl Graph<'_> {
+    /// The cheapest `cost[source] + edge` into `target` of `layer` and its source (the first in
+    /// [`Self::each_source`]'s order on a tie; `u32::MAX` when there is none), skipping the
+    /// sources, blocks and branches whose least accumulated cost is no less than the best so
+    /// far: exact when every edge cost is ≥ 0 (`cost + edge ≥ cost` in floating point then).
+    #[inline(always)]
+    fn cheapest_source(&self, layer: usize, target: usize, cost: &[f64], least: &Least) -> (f64, u32) {
+        let (prev, here) = (&self.layers[layer - 1], &self.layers[layer]);
+        let b = &here.nodes[target];
+        let branches = if self.branch_change[layer] { 0..8 } else { b.branch as usize..b.branch as usize + 1 };
+        let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
+        for g in branches {
+            let sorted = &prev.sorted[g];
+            if sorted.node.is_empty() || least.branch[g] >= best || !near_box(&b.q, &sorted.whole) {
+                continue;
+            }
+            let (v, r) = (b.q[sorted.key], self.reach[sorted.key]);
+            let lo = sorted.value.partition_point(|&x| x < v - r);
+            let hi = sorted.value.partition_point(|&x| x <= v + r);
+            if lo >= hi {
+                continue;
+            }
+            let (first, last) = (lo / BLOCK, (hi - 1) / BLOCK);
+            for (block, (&floor, bounds)) in
+                least.block[g][first..=last].iter().zip(&sorted.boxes[first..=last]).enumerate()
+            {
+                let block = first + block;
+                if floor >= best || !near_box(&b.q, bounds) {
+                    continue;
+                }
+                for &n in &sorted.node[(block * BLOCK).max(lo)..((block + 1) * BLOCK).min(hi)] {
+                    let c = cost[n as usize];
+                    if c >= best {
+                        continue;
+                    }
+                    if let Some(e) = self.edge(&prev.nodes[n as usize], b) {
+                        let total = c + e;
+                        if total < best {
+                            best = total;
+                            arg = n;
+                        }
+                    }
+                }
+            }
+        }
+        (best, arg)
+    }
+
     /// Calls `f(source, cost)` for every edge into `target` of `layer` (see [`Edges::sources`]).
     #[inline(always)]
     fn each_source(&self, layer: usize, target: usize, mut f: impl FnMut(usize, f64)) {
@@ -435,7 +540,7 @@ impl Graph<'_> {
         let b = &here.nodes[target];
         let branches = if self.branch_change[layer] { 0..8 } else { b.branch as usize..b.branch as usize + 1 };
         for sorted in &prev.sorted[branches] {
-            if sorted.node.is_empty() || !near_box(&b.q, &sorted.whole, &self.reach) {
+            if sorted.node.is_empty() || !near_box(&b.q, &sorted.whole) {
                 continue;
             }
             let (v, r) = (b.q[sorted.key], self.reach[sorted.key]);
@@ -445,7 +550,7 @@ impl Graph<'_> {
                 continue;
             }
             for block in lo / BLOCK..=(hi - 1) / BLOCK {
-                if !near_box(&b.q, &sorted.boxes[block], &self.reach) {
+                if !near_box(&b.q, &sorted.boxes[block]) {
                     continue;
                 }
                 for &n in &sorted.node[(block * BLOCK).max(lo)..((block + 1) * BLOCK).min(hi)] {
@@ -461,32 +566,61 @@ impl Graph<'_> {
 /// Every joint vector q + 2πk (per joint) inside the limits, at most [`MAX_REPRESENTATIVES`].
 fn representatives(q: &[f64; 6], limits: &[JointLimit], out: &mut Vec<[f64; 6]>) {
     out.clear();
-    out.push([0.0; 6]);
     let tau = std::f64::consts::TAU;
+    // Per joint the turns k with lower ≤ q + 2πk ≤ upper, lo..=hi.
+    let mut turns = [(0i64, 0i64); 6];
+    let mut single = true;
     for k in 0..6 {
         let l = &limits[k];
-        let lo = ((l.lower - q[k]) / tau).ceil() as i64;
-        let hi = ((l.upper - q[k]) / tau).floor() as i64;
+        let lo = ceil_to_i64((l.lower - q[k]) / tau);
+        let hi = floor_to_i64((l.upper - q[k]) / tau);
         if lo > hi {
-            out.clear();
             return;
         }
-        let n = out.len();
-        for turn in lo..=hi {
-            for r in 0..n {
-                if out.len() >= MAX_REPRESENTATIVES && turn > lo {
-                    break;
-                }
-                let mut v = out[r];
-                v[k] = q[k] + turn as f64 * tau;
-                if turn == lo {
-                    out[r] = v;
-                } else {
-                    out.push(v);
-                }
+        single &= lo == hi;
+        turns[k] = (lo, hi);
+    }
+    // The common case: one turn per joint, one representative.
+    if single {
+        out.push(std::array::from_fn(|k| q[k] + turns[k].0 as f64 * tau));
+        return;
+    }
+    // Per joint: the rows so far take its first turn, then copies of them each further turn
+    // while there is room.
+    let mut rows = [[0.0; 6]; MAX_REPRESENTATIVES];
+    let mut len = 1;
+    for (k, &(lo, hi)) in turns.iter().enumerate() {
+        let n = len;
+        let first = q[k] + lo as f64 * tau;
+        rows[..n].iter_mut().for_each(|row| row[k] = first);
+        let mut turn = lo;
+        while turn < hi && len < MAX_REPRESENTATIVES {
+            turn += 1;
+            let v = q[k] + turn as f64 * tau;
+            for r in 0..n.min(MAX_REPRESENTATIVES - len) {
+                rows[len] = rows[r];
+                rows[len][k] = v;
+                len += 1;
             }
         }
     }
+    out.extend_from_slice(&rows[..len]);
+}
+
+/// `x.ceil() as i64` (saturating, NaN to 0) without the rounding call: the truncation, raised
+/// by one when it lies below `x`.
+#[inline]
+fn ceil_to_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) < x { t.saturating_add(1) } else { t }
+}
+
+/// `x.floor() as i64` (saturating, NaN to 0) without the rounding call: the truncation,
+/// lowered by one when it lies above `x`.
+#[inline]
+fn floor_to_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t.saturating_sub(1) } else { t }
 }
 
 fn branch_index(c: Configuration) -> u8 {
@@ -751,7 +885,7 @@ pub fn run_with_threads(
     let graph = Graph {
         layers,
         step,
-        reach: step.map(|s| s * (1.0 + 1e-9)),
+        reach: reach_of(&step),
         branch_change,
         motion: w.motion,
         threads,
@@ -1093,6 +1227,41 @@ mod tests {
                 count += a.nodes.len();
             }
             assert!(count >= least, "{count} nodes");
+        }
+    }
+
+    #[test]
+    fn the_integer_rounding_matches_ceil_and_floor() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.0 - f64::EPSILON,
+            -1.0 + f64::EPSILON / 2.0,
+            1.0 + f64::EPSILON,
+            -1.0 - f64::EPSILON,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            4503599627370495.5,
+            -4503599627370495.5,
+            9.3e18,
+            -9.3e18,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        xs.extend((0..10_000).map(|_| rng.gen_range(-5.0..5.0)));
+        xs.extend((0..1_000).map(|_| rng.gen_range(-5.0..5.0f64).round()));
+        for x in xs {
+            assert_eq!(ceil_to_i64(x), x.ceil() as i64, "{x}");
+            assert_eq!(floor_to_i64(x), x.floor() as i64, "{x}");
         }
     }
 
