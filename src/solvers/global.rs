@@ -486,27 +486,40 @@ impl Least {
 }
 
 impl Graph<'_> {
+    /// The branches of `layer − 1` an edge into `b` may come from: all at a point where the
+    /// branch may change, else `b`'s own.
+    #[inline(always)]
+    fn source_branches(&self, layer: usize, b: &Node) -> std::ops::Range<usize> {
+        if self.branch_change[layer] { 0..8 } else { b.branch as usize..b.branch as usize + 1 }
+    }
+
+    /// The run `lo..hi` of a sorted branch whose key joint lies within reach of `q`, `None`
+    /// when it is empty or the branch's box is out of reach.
+    #[inline(always)]
+    fn key_run(&self, sorted: &Sorted, q: &[f64; 6]) -> Option<(usize, usize)> {
+        if sorted.node.is_empty() || !near_box(q, &sorted.whole) {
+            return None;
+        }
+        let (v, r) = (q[sorted.key], self.reach[sorted.key]);
+        let lo = sorted.value.partition_point(|&x| x < v - r);
+        let hi = sorted.value.partition_point(|&x| x <= v + r);
+        (lo < hi).then_some((lo, hi))
+    }
+
     /// The cheapest `cost[source] + edge` into `target` of `layer` and its source (the first in
     /// [`Self::each_source`]'s order on a tie; `u32::MAX` when there is none), skipping the
     /// sources, blocks and branches whose least accumulated cost is no less than the best so
     /// far: exact when every edge cost is ≥ 0 (`cost + edge ≥ cost` in floating point then).
     #[inline(always)]
     fn cheapest_source(&self, layer: usize, target: usize, cost: &[f64], least: &Least) -> (f64, u32) {
-        let (prev, here) = (&self.layers[layer - 1], &self.layers[layer]);
-        let b = &here.nodes[target];
-        let branches = if self.branch_change[layer] { 0..8 } else { b.branch as usize..b.branch as usize + 1 };
+        let (prev, b) = (&self.layers[layer - 1], &self.layers[layer].nodes[target]);
         let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
-        for g in branches {
+        for g in self.source_branches(layer, b) {
             let sorted = &prev.sorted[g];
-            if sorted.node.is_empty() || least.branch[g] >= best || !near_box(&b.q, &sorted.whole) {
+            if least.branch[g] >= best {
                 continue;
             }
-            let (v, r) = (b.q[sorted.key], self.reach[sorted.key]);
-            let lo = sorted.value.partition_point(|&x| x < v - r);
-            let hi = sorted.value.partition_point(|&x| x <= v + r);
-            if lo >= hi {
-                continue;
-            }
+            let Some((lo, hi)) = self.key_run(sorted, &b.q) else { continue };
             let (first, last) = (lo / BLOCK, (hi - 1) / BLOCK);
             for (block, (&floor, bounds)) in
                 least.block[g][first..=last].iter().zip(&sorted.boxes[first..=last]).enumerate()
@@ -536,19 +549,9 @@ impl Graph<'_> {
     /// Calls `f(source, cost)` for every edge into `target` of `layer` (see [`Edges::sources`]).
     #[inline(always)]
     fn each_source(&self, layer: usize, target: usize, mut f: impl FnMut(usize, f64)) {
-        let (prev, here) = (&self.layers[layer - 1], &self.layers[layer]);
-        let b = &here.nodes[target];
-        let branches = if self.branch_change[layer] { 0..8 } else { b.branch as usize..b.branch as usize + 1 };
-        for sorted in &prev.sorted[branches] {
-            if sorted.node.is_empty() || !near_box(&b.q, &sorted.whole) {
-                continue;
-            }
-            let (v, r) = (b.q[sorted.key], self.reach[sorted.key]);
-            let lo = sorted.value.partition_point(|&x| x < v - r);
-            let hi = sorted.value.partition_point(|&x| x <= v + r);
-            if lo >= hi {
-                continue;
-            }
+        let (prev, b) = (&self.layers[layer - 1], &self.layers[layer].nodes[target]);
+        for sorted in &prev.sorted[self.source_branches(layer, b)] {
+            let Some((lo, hi)) = self.key_run(sorted, &b.q) else { continue };
             for block in lo / BLOCK..=(hi - 1) / BLOCK {
                 if !near_box(&b.q, &sorted.boxes[block]) {
                     continue;
@@ -1115,42 +1118,55 @@ impl Feasibility<'_> {
 mod tests {
     use super::*;
 
+    /// Random layers of clustered joint values (a few smooth curves plus noise, so that edges
+    /// exist and blocks vary), indexed, with random branch-change points.
+    fn random_graph(rng: &mut rand::rngs::StdRng) -> Graph<'static> {
+        use rand::Rng;
+        let layers_n: usize = rng.gen_range(2..=4);
+        let step: [f64; 6] = std::array::from_fn(|_| rng.gen_range(0.05..0.6));
+        let centre: [f64; 6] = std::array::from_fn(|_| rng.gen_range(-2.0..2.0));
+        let mut layers: Vec<Layer> = (0..layers_n)
+            .map(|_| {
+                let count = rng.gen_range(0..80);
+                let nodes = (0..count)
+                    .map(|_| {
+                        let t = rng.gen_range(-3.0..3.0);
+                        Node {
+                            q: std::array::from_fn(|k| {
+                                centre[k] + t * (k as f64 - 2.5) * 0.3 + rng.gen_range(-0.3..0.3)
+                            }),
+                            angle: rng.gen_range(0..72),
+                            branch: rng.gen_range(0..3),
+                            manipulability: 1.0,
+                        }
+                    })
+                    .collect();
+                Layer { nodes, sorted: Vec::new() }
+            })
+            .collect();
+        layers.iter_mut().for_each(|l| l.index(&step));
+        let branch_change = (0..layers_n).map(|_| rng.gen_bool(0.5)).collect();
+        Graph {
+            layers,
+            step,
+            reach: reach_of(&step),
+            branch_change,
+            motion: 1.3,
+            threads: 1,
+            _path: std::marker::PhantomData,
+        }
+    }
+
     /// The pruned sources of every node (key run, bounding boxes) are exactly the edges of an
     /// all-pairs scan: same sources, same costs, on random layers of clustered joint values.
     #[test]
     fn the_pruned_sources_are_every_allowed_edge() {
-        use rand::{Rng, SeedableRng};
+        use rand::SeedableRng;
         let mut rng = rand::rngs::StdRng::seed_from_u64(7);
         let mut checked = (0usize, 0usize);
         for _ in 0..60 {
-            let layers_n = rng.gen_range(2..=4);
-            let step: [f64; 6] = std::array::from_fn(|_| rng.gen_range(0.05..0.6));
-            // Joint values on a few smooth curves plus noise, so that edges exist and blocks vary.
-            let centre: [f64; 6] = std::array::from_fn(|_| rng.gen_range(-2.0..2.0));
-            let mut layers: Vec<Layer> = (0..layers_n)
-                .map(|_| {
-                    let count = rng.gen_range(0..80);
-                    let nodes = (0..count)
-                        .map(|_| {
-                            let t = rng.gen_range(-3.0..3.0);
-                            Node {
-                                q: std::array::from_fn(|k| {
-                                    centre[k] + t * (k as f64 - 2.5) * 0.3 + rng.gen_range(-0.3..0.3)
-                                }),
-                                angle: rng.gen_range(0..72),
-                                branch: rng.gen_range(0..3),
-                                manipulability: 1.0,
-                            }
-                        })
-                        .collect();
-                    Layer { nodes, sorted: Vec::new() }
-                })
-                .collect();
-            layers.iter_mut().for_each(|l| l.index(&step));
-            let branch_change = (0..layers_n).map(|_| rng.gen_bool(0.5)).collect();
-            let reach = step.map(|s| s * (1.0 + 1e-9));
-            let graph =
-                Graph { layers, step, reach, branch_change, motion: 1.3, threads: 1, _path: std::marker::PhantomData };
+            let graph = random_graph(&mut rng);
+            let (layers_n, step) = (graph.layers.len(), graph.step);
             for layer in 1..layers_n {
                 for t in 0..graph.layers[layer].nodes.len() {
                     let mut got = Vec::new();
@@ -1179,6 +1195,41 @@ mod tests {
             }
         }
         assert!(checked.0 > 1000 && checked.1 > 2000, "{checked:?} targets and edges checked");
+    }
+
+    /// The forward pass's search, which skips sources, blocks and branches by their least
+    /// accumulated cost, finds the same cheapest source and total as the minimum over every
+    /// edge (the first in the edge order on a tie), on random layers and random accumulated
+    /// costs with ties and unreached nodes.
+    #[test]
+    fn the_cost_skipping_search_finds_the_cheapest_edge() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let mut found = 0usize;
+        for _ in 0..60 {
+            let graph = random_graph(&mut rng);
+            for layer in 1..graph.layers.len() {
+                let prev = &graph.layers[layer - 1];
+                // Costs on a coarse grid (ties), some unreached.
+                let cost: Vec<f64> = (0..prev.nodes.len())
+                    .map(|_| if rng.gen_bool(0.2) { f64::INFINITY } else { f64::from(rng.gen_range(0..6u8)) * 0.25 })
+                    .collect();
+                let least = Least::of(prev, &cost);
+                for t in 0..graph.layers[layer].nodes.len() {
+                    let (mut best, mut arg) = (f64::INFINITY, u32::MAX);
+                    graph.each_source(layer, t, |s, e| {
+                        if cost[s] + e < best {
+                            (best, arg) = (cost[s] + e, s as u32);
+                        }
+                    });
+                    let got = graph.cheapest_source(layer, t, &cost, &least);
+                    assert_eq!(got.1, arg, "layer {layer} node {t}");
+                    assert_eq!(got.0.to_bits(), best.to_bits(), "layer {layer} node {t}");
+                    found += usize::from(arg != u32::MAX);
+                }
+            }
+        }
+        assert!(found > 1000, "{found} targets with a source");
     }
 
     /// The unverified closed form, checked by the evaluation, keeps exactly the nodes of the
