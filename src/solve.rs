@@ -829,7 +829,7 @@ impl Finisher<'_> {
 
 /// Whether `run` has `result`'s joints and per-point series to the bit, hence its metrics.
 fn same_series(run: &Run, result: &MethodResult) -> bool {
-    let bits = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    let bits = crate::solvers::same_bits;
     let (a, b) = (&run.per_step, &result.per_step);
     run.joints.same_bits(&result.joints)
         && bits(&a.position_error, &b.position_error)

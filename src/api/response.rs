@@ -16,7 +16,7 @@ use super::wire::wire_enum;
 use crate::path::{ContourKind, ContourReport, CuttingPath, MoveKind, SegmentKind};
 use crate::solve::{Deviation, MethodResult, SolveOutcome, TimedOutcome, Warning};
 use crate::solvers::metrics::{SingularitySeries, SingularitySummary};
-use crate::solvers::{JointPath, Method, Outcome, Stats};
+use crate::solvers::{JointPath, Method, Outcome, Stats, same_bits};
 use crate::warning::WarningCode;
 
 /// The answer to a solve.
@@ -455,13 +455,9 @@ impl Serialize for Series {
 /// Takes `other`'s series for `mine` when the two are the same to the bit (`==` would also
 /// match 0.0 with −0.0, which JSON writes differently).
 fn share(mine: &mut Series, other: &Series) {
-    if !Arc::ptr_eq(&mine.0, &other.0) && mine.len() == other.len() && same_bits(mine, other) {
+    if !Arc::ptr_eq(&mine.0, &other.0) && same_bits(mine, other) {
         *mine = other.clone();
     }
-}
-
-fn same_bits(a: &[f64], b: &[f64]) -> bool {
-    a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// The JSON of the shared values written so far, by address.
@@ -775,10 +771,7 @@ impl MethodResultEntry {
     /// Takes `earlier`'s joints and series for those of its own that are the same to the bit.
     fn share_with(&mut self, earlier: &MethodResultEntry) {
         let (a, b) = (&self.joints.0, &earlier.joints.0);
-        if !Arc::ptr_eq(a, b)
-            && a.len() == b.len()
-            && a.iter().zip(b.iter()).all(|(x, y)| x.len() == y.len() && same_bits(x, y))
-        {
+        if !Arc::ptr_eq(a, b) && a.same_bits(b) {
             self.joints = earlier.joints.clone();
         }
         let (mine, theirs) = (&mut self.per_step, &earlier.per_step);

@@ -120,10 +120,14 @@ impl JointPath {
 
     /// Whether `other` holds the same values to the bit (`==` would also match 0.0 with −0.0).
     pub fn same_bits(&self, other: &JointPath) -> bool {
-        self.dof == other.dof
-            && self.values.len() == other.values.len()
-            && self.values.iter().zip(&other.values).all(|(a, b)| a.to_bits() == b.to_bits())
+        self.dof == other.dof && same_bits(&self.values, &other.values)
     }
+}
+
+/// Whether two series hold the same values to the bit (`==` would also match 0.0 with −0.0,
+/// which JSON writes differently).
+pub fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// One point of a method's progress, as the callback sees it.
