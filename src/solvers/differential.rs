@@ -377,6 +377,47 @@ mod tests {
         assert!((&pg1 - &pg).amax() < 1e-13, "{pg1} vs {pg}");
     }
 
+    /// An evaluation updated again, with some joints unchanged (their sines and cosines kept),
+    /// equals a fresh one at the same joints to the bit: on a robot with joint offsets (the
+    /// ABB IRB 120's) and after a restore.
+    #[test]
+    fn reused_evaluations_equal_fresh_ones() {
+        use rand::{Rng, SeedableRng};
+        let robot = crate::kinematics::presets::find("abb_irb120").expect("a preset").robot();
+        assert!(robot.offsets().iter().any(|&o| o != 0.0), "a robot with joint offsets");
+        let (task, damping) = (BeamTask::vertical(), Damping::for_robot(&robot));
+        let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+        let mut reused = Evaluation::new(&robot);
+        let mut saved = SavedEvaluations::with_capacity(1, 6);
+        let mut q: [f64; 6] = std::array::from_fn(|_| rng.gen_range(-2.0..2.0));
+        for round in 0..200 {
+            // Change a random subset of the joints (none, some or all).
+            for x in q.iter_mut() {
+                if rng.gen_bool(0.4) {
+                    *x += rng.gen_range(-0.1..0.1);
+                }
+            }
+            if round == 100 {
+                // Saved at q, moved to q with one joint changed, restored to q, then updated
+                // at that other point: the restored sines and cosines are q's.
+                reused.update(&robot, &q, &task, &damping);
+                reused.save(&mut saved);
+                q[0] += 0.3;
+                reused.update(&robot, &q, &task, &damping);
+                assert!(reused.restore(&saved, 0));
+            }
+            reused.update(&robot, &q, &task, &damping);
+            let mut fresh = Evaluation::new(&robot);
+            fresh.update(&robot, &q, &task, &damping);
+            let bits = |a: &[f64], b: &[f64]| crate::solvers::same_bits(a, b);
+            assert!(bits(reused.jacobian.as_slice(), fresh.jacobian.as_slice()), "round {round}");
+            assert!(bits(reused.jt.as_slice(), fresh.jt.as_slice()), "round {round}");
+            assert!(bits(reused.reached.translation.as_slice(), fresh.reached.translation.as_slice()));
+            assert!(bits(reused.reached.rotation.as_slice(), fresh.reached.rotation.as_slice()));
+            assert_eq!(reused.manipulability.to_bits(), fresh.manipulability.to_bits(), "round {round}");
+        }
+    }
+
     #[test]
     fn angle_over_sine_matches_atan2_across_the_switch() {
         for angle in [1e-300, 1e-16, 1e-9, 1e-5, 9.9e-4, 1.0001e-3, 0.01, 0.5, 1.5, 2.5, 3.1] {
