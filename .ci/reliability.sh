@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # CI: reliability under bad input, load and faults (docs/reliability.md). On a fresh machine,
 # as root, without questions; installs what it needs and skips what is already there:
-#   wrk, python3-venv (Debian), schemathesis (PyPI, pinned, in a venv), cargo-deny and
+#   wrk, jq, python3-venv (Debian), schemathesis (PyPI, pinned, in a venv), cargo-deny and
 #   cargo-fuzz (crates.io, --locked).
 # Then, each step run even if an earlier one failed:
 #   1. cargo deny check licenses bans sources; cargo deny check advisories for the main and the
@@ -12,6 +12,8 @@
 #   3. schemathesis against the live server (30 examples per operation, fixed seed)
 #   4. a short wrk load run (1 s per level, 1 and 16 connections)
 #   5. a short WebSocket soak (1 wave of 60 streams), the overload and the time-budget runs
+#   6. the README's examples against the live server (scripts/readme.py: every answer 2xx,
+#      every output the README shows printed)
 # and prints one summary line. The servers listen on free ports of 127.0.0.1 only.
 #
 # Builds and tools are kept in LASERKIN_CI_CACHE (default /var/tmp/laserkin-ci): the
@@ -32,6 +34,7 @@ step "tools"
 need=()
 command -v wrk >/dev/null || need+=(wrk)
 command -v curl >/dev/null || need+=(curl)
+command -v jq >/dev/null || need+=(jq)
 python3 -c 'import ensurepip, venv' 2>/dev/null || need+=(python3-venv)
 if ((${#need[@]})); then
   echo "apt-get install ${need[*]}"
@@ -91,7 +94,7 @@ run "cargo-deny advisories" advisories
 # --- 2. fuzzing ---------------------------------------------------------------------------
 run "fuzz" env FUZZ_SECONDS="${FUZZ_SECONDS:-60}" FUZZ_TARGET_DIR="$cache/fuzz-target" bash scripts/fuzz.sh
 
-# --- the server binary for 3-5 ------------------------------------------------------------
+# --- the server binary for 3-6 ------------------------------------------------------------
 if [[ -n ${RELIABILITY_RELEASE:-} ]]; then
   step "cargo build --release --bin laserkin"
   cargo build --release --quiet --bin laserkin
@@ -106,10 +109,16 @@ else
 fi
 export LASERKIN_NO_BUILD=1
 
-# --- 3-5. against the live server ---------------------------------------------------------
+# --- 3-6. against the live server ---------------------------------------------------------
 run "schemathesis" env ST_VENV="$cache/schemathesis-venv" bash scripts/schemathesis.sh
 run "load" env LOAD_SECONDS=1 LOAD_CONCURRENCY="1 16" bash scripts/load.sh
 run "soak" env SOAK_WAVES=1 SOAK_CLIENTS=60 bash scripts/soak.sh
+readme() (
+  source scripts/lib.sh
+  trap stop_server EXIT
+  start_server --solve-timeout-ms 60000 && python3 scripts/readme.py --url "$SERVER_URL"
+)
+run "readme" readme
 
 step "done"
 echo "reliability steps passed: ${passed[*]:-none}; failed: ${failed[*]:-none} ($(($(date +%s) - started)) s)"
