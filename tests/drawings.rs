@@ -55,15 +55,7 @@ fn contours() -> Vec<JobContour> {
         cs.push(v(&[[c[0] - r, c[1], 1.0], [c[0] + r, c[1], 1.0]]));
     }
     cs.push(v(&[[50.0, 35.0, 0.0], [75.0, 35.0, 1.0], [75.0, 45.0, 0.0], [50.0, 45.0, 1.0]]));
-    cs.into_iter()
-        .enumerate()
-        .map(|(i, contour)| JobContour {
-            contour,
-            field: format!("contours[{i}]"),
-            source: format!("contours[{i}]"),
-            start: None,
-        })
-        .collect()
+    cs.into_iter().enumerate().map(|(i, contour)| JobContour::numbered(i, contour)).collect()
 }
 
 fn options(workpiece: Workpiece) -> JobOptions {
@@ -237,7 +229,7 @@ proptest! {
         prop_assume!((r - kerf) * std::f64::consts::FRAC_PI_2 > 2.5);
         let rect = Contour::new(vec![Vertex::new(x0, y0, 0.0), Vertex::new(x0 + w, y0, 0.0), Vertex::new(x0 + w, y0 + h, 0.0), Vertex::new(x0, y0 + h, 0.0)], 10).unwrap();
         let circle = Contour::new(vec![Vertex::new(cx + r, cy, 1.0), Vertex::new(cx - r, cy, 1.0)], 10).unwrap();
-        let cs: Vec<JobContour> = [rect, circle].into_iter().enumerate().map(|(i, contour)| JobContour { contour, field: format!("contours[{i}]"), source: format!("contours[{i}]"), start: None }).collect();
+        let cs: Vec<JobContour> = [rect, circle].into_iter().enumerate().map(|(i, contour)| JobContour::numbered(i, contour)).collect();
         let o = JobOptions { kerf, sampling: Sampling::new(5.0, tol).unwrap(), ..options(Workpiece::horizontal(0.0)) };
         let spec = JobSpec::new(&cs, o).unwrap();
         let path = spec.build();

@@ -97,6 +97,13 @@ pub struct JobContour {
 }
 
 impl JobContour {
+    /// Contour `index` of a request's `contours` list, built already: named `contours[index]`
+    /// (field and source), no start vertex.
+    pub fn numbered(index: usize, contour: Contour) -> Self {
+        let field = format!("contours[{index}]");
+        Self { contour, source: field.clone(), field, start: None }
+    }
+
     /// Contour `index` of a request's `contours` list: vertices `[x, y, bulge]` (bulge 0 for a
     /// wire `[x, y]`) and an optional start vertex. Errors name `contours[index]`,
     /// `contours[index].vertices[i]` or `contours[index].start`.
@@ -122,7 +129,7 @@ impl JobContour {
                 format!("must be a vertex index below {}", contour.edge_count()),
             ));
         }
-        Ok(Self { contour, source: field.clone(), field, start })
+        Ok(Self { start, ..Self::numbered(index, contour) })
     }
 
     /// An error about this contour: its field, the message prefixed with its source when that
@@ -886,15 +893,7 @@ mod tests {
         contour(&[[cx - r, cy, 1.0], [cx + r, cy, 1.0]])
     }
     fn job(cs: Vec<Contour>) -> Vec<JobContour> {
-        cs.into_iter()
-            .enumerate()
-            .map(|(i, contour)| JobContour {
-                contour,
-                field: format!("contours[{i}]"),
-                source: format!("contours[{i}]"),
-                start: None,
-            })
-            .collect()
+        cs.into_iter().enumerate().map(|(i, contour)| JobContour::numbered(i, contour)).collect()
     }
     fn options() -> JobOptions {
         JobOptions {

@@ -467,8 +467,7 @@ fn a_drawn_job_pierces_with_its_dwell_and_cuts_its_lead_ins() {
         10,
     )
     .unwrap();
-    let contours =
-        [JobContour { contour: rect, field: "contours[0]".into(), source: "contours[0]".into(), start: None }];
+    let contours = [JobContour::numbered(0, rect)];
     let options = JobOptions {
         kerf: 0.0,
         lead_in: Lead::new(LeadKind::Line, 2.0).unwrap(),
