@@ -10,11 +10,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use laserkin::config::Config;
-
 #[path = "support/node.rs"]
 mod node;
-use node::{node, run_with_timeout};
+use node::{node, run_against_server};
 
 /// The whole script (browser start, a paced 300-step stream, the error cases) takes a few
 /// seconds; this only bounds a hang.
@@ -29,27 +27,19 @@ fn screenshots_dir() -> PathBuf {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs Debian's chromium and node with playwright-core; .ci/browser.sh installs them and runs it with --include-ignored"]
 async fn the_viewer_streams_a_solve_and_shows_the_api_numbers_in_chromium() {
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.expect("bind 127.0.0.1:0");
-    let addr = listener.local_addr().unwrap();
-    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
-    let server = tokio::spawn(laserkin::server::run(listener, Config::default(), async {
-        let _ = stopped.await;
-    }));
-
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = screenshots_dir();
     let _ = std::fs::remove_file(dir.join("viewer.png"));
-    let mut cmd = node();
-    cmd.arg("e2e.mjs")
-        .current_dir(root.join("tests/browser"))
-        .env("LASERKIN_URL", format!("http://{addr}/"))
-        .env("LASERKIN_SCREENSHOTS", &dir);
-    // The script blocks; the server keeps running on the runtime's workers meanwhile.
-    let (ok, output) = tokio::task::spawn_blocking(move || run_with_timeout(cmd, SCRIPT_TIMEOUT)).await.unwrap();
+    let script = |url: String| {
+        let mut cmd = node();
+        cmd.arg("e2e.mjs")
+            .current_dir(root.join("tests/browser"))
+            .env("LASERKIN_URL", url)
+            .env("LASERKIN_SCREENSHOTS", &dir);
+        cmd
+    };
+    let (ok, output) = run_against_server(script, SCRIPT_TIMEOUT).await;
     println!("{output}");
-
-    let _ = stop.send(());
-    tokio::time::timeout(Duration::from_secs(10), server).await.expect("server stops").unwrap().unwrap();
 
     assert!(ok, "tests/browser/e2e.mjs failed (its output is above)");
     let png = std::fs::read(dir.join("viewer.png")).expect("the screenshot target/browser/viewer.png");

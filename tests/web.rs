@@ -12,11 +12,9 @@
 use std::path::Path;
 use std::time::Duration;
 
-use laserkin::config::Config;
-
 #[path = "support/node.rs"]
 mod node;
-use node::{node, run_with_timeout};
+use node::{node, run_against_server};
 
 /// A few thousand FK requests to a debug build take about ten seconds; this only bounds a hang.
 const TIMEOUT: Duration = Duration::from_secs(300);
@@ -24,13 +22,6 @@ const TIMEOUT: Duration = Duration::from_secs(300);
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs node; .ci/browser.sh installs it and runs it with --include-ignored"]
 async fn the_viewers_modules_pass_their_node_tests_against_the_server() {
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.expect("bind 127.0.0.1:0");
-    let addr = listener.local_addr().unwrap();
-    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
-    let server = tokio::spawn(laserkin::server::run(listener, Config::default(), async {
-        let _ = stopped.await;
-    }));
-
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut suites: Vec<String> = std::fs::read_dir(root.join("tests/web"))
         .expect("tests/web")
@@ -40,14 +31,14 @@ async fn the_viewers_modules_pass_their_node_tests_against_the_server() {
         .collect();
     suites.sort();
     assert!(suites.len() >= 4, "the suites of tests/web: {suites:?}");
-    let mut cmd = node();
-    // Files named one by one: node 18, 20 and 22 read a directory argument differently.
-    cmd.arg("--test").args(&suites).current_dir(root).env("LASERKIN_URL", format!("http://{addr}/"));
-    let (ok, output) = tokio::task::spawn_blocking(move || run_with_timeout(cmd, TIMEOUT)).await.unwrap();
+    let runner = |url: String| {
+        let mut cmd = node();
+        // Files named one by one: node 18, 20 and 22 read a directory argument differently.
+        cmd.arg("--test").args(&suites).current_dir(root).env("LASERKIN_URL", url);
+        cmd
+    };
+    let (ok, output) = run_against_server(runner, TIMEOUT).await;
     println!("{output}");
-
-    let _ = stop.send(());
-    tokio::time::timeout(Duration::from_secs(10), server).await.expect("server stops").unwrap().unwrap();
 
     assert!(ok, "node --test failed (its output is above)");
     // The runner's summary: tests ran, none failed or was skipped.

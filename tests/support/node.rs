@@ -1,5 +1,5 @@
 //! Running a node script from a Rust test (`tests/browser.rs`, `tests/web.rs`): to its end or
-//! a timeout, its output captured.
+//! a timeout, its output captured, against a real server in-process.
 
 use std::io::Read;
 use std::process::{Command, Stdio};
@@ -52,4 +52,22 @@ pub fn run_with_timeout(mut cmd: Command, timeout: Duration) -> (bool, String) {
         Some(s) => (s.success(), format!("{text}\n--- exit: {s} ---")),
         None => (false, format!("{text}\n--- killed after {timeout:?} ---")),
     }
+}
+
+/// Runs the command `make` builds for the server's URL (`http://127.0.0.1:PORT/`) against a real
+/// server in-process on 127.0.0.1:0, to its end or `timeout`, then stops the server (within
+/// 10 s); (exit success, stdout + stderr).
+pub async fn run_against_server(make: impl FnOnce(String) -> Command, timeout: Duration) -> (bool, String) {
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.expect("bind 127.0.0.1:0");
+    let addr = listener.local_addr().unwrap();
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let server = tokio::spawn(laserkin::server::run(listener, laserkin::config::Config::default(), async {
+        let _ = stopped.await;
+    }));
+    let cmd = make(format!("http://{addr}/"));
+    // The script blocks; the server keeps running on the runtime's workers meanwhile.
+    let result = tokio::task::spawn_blocking(move || run_with_timeout(cmd, timeout)).await.unwrap();
+    let _ = stop.send(());
+    tokio::time::timeout(Duration::from_secs(10), server).await.expect("server stops").unwrap().unwrap();
+    result
 }
