@@ -337,13 +337,17 @@ fn formats_name_what_they_cannot_carry_and_options_their_fields() {
         assert!(!f.media_type().is_empty() && f.file_name().starts_with("laserkin"));
     }
     assert_eq!(Format::from_name("rapid"), None);
-    assert_eq!(urscript::UrScriptOptions::new(0.0, 0.1, 300.0, 0, 0, 0.5, 1.0).unwrap_err().path, "urscript.period");
-    assert_eq!(
-        urscript::UrScriptOptions::new(0.008, 0.1, 300.0, 8, 0, 0.5, 1.0).unwrap_err().path,
-        "urscript.laser_output"
-    );
-    assert_eq!(krl::KrlOptions::new(0, 1, 20).unwrap_err().path, "krl.laser_output");
-    assert_eq!(krl::KrlOptions::new(1, 1, 0).unwrap_err().path, "krl.approach_percent");
+    let ur = |s: urscript::UrScriptSettings| urscript::UrScriptOptions::new(s).map_err(|e| e.path);
+    let ur_default = urscript::UrScriptSettings::default();
+    assert_eq!(ur(ur_default).map(|o| *o.settings()), Ok(ur_default));
+    assert_eq!(ur(urscript::UrScriptSettings { period: 0.0, ..ur_default }).unwrap_err(), "urscript.period");
+    assert_eq!(ur(urscript::UrScriptSettings { laser_output: 8, ..ur_default }).unwrap_err(), "urscript.laser_output");
+    assert_eq!(ur(urscript::UrScriptSettings { gain: f64::NAN, ..ur_default }).unwrap_err(), "urscript.gain");
+    let kuka = |s: krl::KrlSettings| krl::KrlOptions::new(s).map_err(|e| e.path);
+    let kuka_default = krl::KrlSettings::default();
+    assert_eq!(kuka(kuka_default).map(|o| *o.settings()), Ok(kuka_default));
+    assert_eq!(kuka(krl::KrlSettings { laser_output: 0, ..kuka_default }).unwrap_err(), "krl.laser_output");
+    assert_eq!(kuka(krl::KrlSettings { approach_percent: 0, ..kuka_default }).unwrap_err(), "krl.approach_percent");
     // Seven joints: neither a UR arm nor A1–A6.
     let p: Vec<Vector3<f64>> = (0..5).map(|i| Vector3::new(i as f64, 0.0, 0.0)).collect();
     let mut j = JointPath::with_capacity(7, 5);

@@ -19,11 +19,11 @@ use super::json::{ApiJson, parse_json, parse_json_taking};
 use super::problem::ApiError;
 use super::request::{MethodName, SolveRequest};
 use super::routes::{JsonBodyErrors, SolveUnavailable};
-use super::wire::wire_enum;
+use super::wire::{wire_enum, wire_params};
 use super::{AppState, Job};
 use crate::error::FieldError;
-use crate::export::krl::KrlOptions;
-use crate::export::urscript::UrScriptOptions;
+use crate::export::krl::{KrlOptions, KrlSettings};
+use crate::export::urscript::{UrScriptOptions, UrScriptSettings};
 use crate::export::{ExportOptions, Format, Trajectory, export};
 use crate::solve::{SizeLimits, SolveSpec, solve};
 use crate::solvers::{Flow, Method};
@@ -66,60 +66,48 @@ pub struct ExportSpec {
     pub krl: Option<KrlWire>,
 }
 
-/// URScript options; every field optional.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct UrScriptWire {
-    /// Controller period, one `servoj` per period, s, in [0.002, 0.1]. Default 0.008 (CB3;
-    /// e-Series: 0.002).
-    pub period: Option<f64>,
-    /// `servoj` look-ahead time, s, in [0.03, 0.2]. Default 0.1.
-    pub lookahead_time: Option<f64>,
-    /// `servoj` gain, in [100, 2000]. Default 300.
-    pub gain: Option<f64>,
-    /// Standard digital output switching the laser, 0–7. Default 0.
-    pub laser_output: Option<u8>,
-    /// Standard analog output carrying the power, 0–1. Default 0.
-    pub power_output: Option<u8>,
-    /// Joint speed of the approach `movej`, rad/s. Default 0.5.
-    pub approach_speed: Option<f64>,
-    /// Joint acceleration of the approach `movej`, rad/s². Default 1.
-    pub approach_acceleration: Option<f64>,
+wire_params! {
+    /// URScript options; every field optional.
+    pub struct UrScriptWire => UrScriptSettings {
+        /// Controller period, one `servoj` per period, s, in [0.002, 0.1]. Default 0.008 (CB3;
+        /// e-Series: 0.002).
+        period: f64,
+        /// `servoj` look-ahead time, s, in [0.03, 0.2]. Default 0.1.
+        lookahead_time: f64,
+        /// `servoj` gain, in [100, 2000]. Default 300.
+        gain: f64,
+        /// Standard digital output switching the laser, 0–7. Default 0.
+        laser_output: u8,
+        /// Standard analog output carrying the power, 0–1. Default 0.
+        power_output: u8,
+        /// Joint speed of the approach `movej`, rad/s. Default 0.5.
+        approach_speed: f64,
+        /// Joint acceleration of the approach `movej`, rad/s². Default 1.
+        approach_acceleration: f64,
+    }
 }
 
-/// KRL options; every field optional.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct KrlWire {
-    /// `$OUT` index switching the laser, 1–4096. Default 1.
-    pub laser_output: Option<u16>,
-    /// `$ANOUT` index carrying the power, 1–32. Default 1.
-    pub power_output: Option<u8>,
-    /// Axis velocity of the approach `PTP`, percent, 1–100. Default 20.
-    pub approach_percent: Option<u8>,
+wire_params! {
+    /// KRL options; every field optional.
+    pub struct KrlWire => KrlSettings {
+        /// `$OUT` index switching the laser, 1–4096. Default 1.
+        laser_output: u16,
+        /// `$ANOUT` index carrying the power, 1–32. Default 1.
+        power_output: u8,
+        /// Axis velocity of the approach `PTP`, percent, 1–100. Default 20.
+        approach_percent: u8,
+    }
 }
 
 impl UrScriptWire {
     fn to_domain(self) -> Result<UrScriptOptions, FieldError> {
-        UrScriptOptions::new(
-            self.period.unwrap_or(0.008),
-            self.lookahead_time.unwrap_or(0.1),
-            self.gain.unwrap_or(300.0),
-            self.laser_output.unwrap_or(0),
-            self.power_output.unwrap_or(0),
-            self.approach_speed.unwrap_or(0.5),
-            self.approach_acceleration.unwrap_or(1.0),
-        )
+        UrScriptOptions::new(self.fill(&UrScriptSettings::default()))
     }
 }
 
 impl KrlWire {
     fn to_domain(self) -> Result<KrlOptions, FieldError> {
-        KrlOptions::new(
-            self.laser_output.unwrap_or(1),
-            self.power_output.unwrap_or(1),
-            self.approach_percent.unwrap_or(20),
-        )
+        KrlOptions::new(self.fill(&KrlSettings::default()))
     }
 }
 

@@ -27,19 +27,23 @@ use crate::error::FieldError;
 /// The most axes written (A1–A6; external axes would need the cell's configuration).
 pub const MAX_AXES: usize = 6;
 
-/// Outputs and speeds of the program. Constructing one validates it; error paths are relative
-/// to the export object (`krl.laser_output`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct KrlOptions {
+/// Outputs and speeds of the program, as given; [`KrlOptions::new`] checks them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KrlSettings {
     /// `$OUT` index switching the laser.
-    laser_output: u16,
+    pub laser_output: u16,
     /// `$ANOUT` index carrying the power.
-    power_output: u8,
+    pub power_output: u8,
     /// `$VEL_AXIS`/`$ACC_AXIS` of the approach PTP, percent.
-    approach_percent: u8,
+    pub approach_percent: u8,
 }
 
-impl Default for KrlOptions {
+/// [`KrlSettings`] that passed their checks. Error paths are relative to the export object
+/// (`krl.laser_output`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct KrlOptions(KrlSettings);
+
+impl Default for KrlSettings {
     /// Laser on `$OUT[1]`, power on `$ANOUT[1]`, the approach `PTP` at 20 % axis velocity.
     fn default() -> Self {
         Self { laser_output: 1, power_output: 1, approach_percent: 20 }
@@ -49,7 +53,8 @@ impl Default for KrlOptions {
 impl KrlOptions {
     /// `laser_output` a digital output 1–4096, `power_output` an analog output 1–32,
     /// `approach_percent` the axis velocity of the approach `PTP`, 1–100.
-    pub fn new(laser_output: u16, power_output: u8, approach_percent: u8) -> Result<Self, FieldError> {
+    pub fn new(settings: KrlSettings) -> Result<Self, FieldError> {
+        let KrlSettings { laser_output, power_output, approach_percent } = settings;
         if !(1..=4096).contains(&laser_output) {
             return Err(FieldError::new("krl.laser_output", "a digital output, 1 to 4096"));
         }
@@ -59,7 +64,12 @@ impl KrlOptions {
         if !(1..=100).contains(&approach_percent) {
             return Err(FieldError::new("krl.approach_percent", "a percentage, 1 to 100"));
         }
-        Ok(Self { laser_output, power_output, approach_percent })
+        Ok(Self(settings))
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &KrlSettings {
+        &self.0
     }
 }
 
@@ -87,7 +97,7 @@ pub fn write(trajectory: &Trajectory, options: &KrlOptions) -> Result<String, Ex
             message: format!("{dof} joints; this export writes the axes A1 to A{MAX_AXES}"),
         });
     }
-    let o = options;
+    let o = options.settings();
     let mut out = String::with_capacity(trajectory.len() * (24 + 36 * dof) + 2048);
     let w = &mut out;
     let vmax = trajectory.velocity_limits();

@@ -15,27 +15,31 @@ use std::fmt::Write;
 use super::{ExportError, Trajectory};
 use crate::error::FieldError;
 
-/// How the program drives the arm and the laser. Constructing one validates it; error paths
-/// are relative to the export object (`urscript.period`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct UrScriptOptions {
+/// How the program drives the arm and the laser, as given; [`UrScriptOptions::new`] checks it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UrScriptSettings {
     /// Controller period, one servoj per period, s.
-    period: f64,
+    pub period: f64,
     /// servoj's look-ahead (smoothing), s.
-    lookahead_time: f64,
+    pub lookahead_time: f64,
     /// servoj's proportional gain.
-    gain: f64,
+    pub gain: f64,
     /// Standard digital output switching the laser.
-    laser_output: u8,
+    pub laser_output: u8,
     /// Standard analog output carrying the power.
-    power_output: u8,
+    pub power_output: u8,
     /// Joint speed of the approach movej, rad/s.
-    approach_speed: f64,
+    pub approach_speed: f64,
     /// Joint acceleration of the approach movej (and the final stopj), rad/s².
-    approach_acceleration: f64,
+    pub approach_acceleration: f64,
 }
 
-impl Default for UrScriptOptions {
+/// [`UrScriptSettings`] that passed their checks. Error paths are relative to the export
+/// object (`urscript.period`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct UrScriptOptions(UrScriptSettings);
+
+impl Default for UrScriptSettings {
     /// 8 ms (the CB3 controller's period; e-Series runs at 2 ms), lookahead 0.1 s, gain 300,
     /// laser on digital output 0, power on analog output 0, the approach `movej` at 0.5 rad/s
     /// and 1 rad/s².
@@ -57,15 +61,16 @@ impl UrScriptOptions {
     /// (the ranges servoj accepts), `laser_output` a standard digital output 0–7,
     /// `power_output` a standard analog output 0–1, the approach speed (rad/s) and acceleration
     /// (rad/s²) positive and at most π and 40.
-    pub fn new(
-        period: f64,
-        lookahead_time: f64,
-        gain: f64,
-        laser_output: u8,
-        power_output: u8,
-        approach_speed: f64,
-        approach_acceleration: f64,
-    ) -> Result<Self, FieldError> {
+    pub fn new(settings: UrScriptSettings) -> Result<Self, FieldError> {
+        let UrScriptSettings {
+            period,
+            lookahead_time,
+            gain,
+            laser_output,
+            power_output,
+            approach_speed,
+            approach_acceleration,
+        } = settings;
         let within = |name: &str, v: f64, lo: f64, hi: f64| {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
@@ -84,11 +89,17 @@ impl UrScriptOptions {
         if power_output > 1 {
             return Err(FieldError::new("urscript.power_output", "a standard analog output, 0 or 1"));
         }
-        Ok(Self { period, lookahead_time, gain, laser_output, power_output, approach_speed, approach_acceleration })
+        Ok(Self(settings))
     }
+
+    /// The settings.
+    pub fn settings(&self) -> &UrScriptSettings {
+        &self.0
+    }
+
     /// The controller period, s.
     pub fn period(&self) -> f64 {
-        self.period
+        self.0.period
     }
 }
 
@@ -116,7 +127,7 @@ pub fn write(trajectory: &Trajectory, options: &UrScriptOptions) -> Result<Strin
             message: format!("a Universal Robots arm has 6 joints, this trajectory {dof}"),
         });
     }
-    let o = options;
+    let o = options.settings();
     let period = o.period;
     let duration = trajectory.duration();
     let targets = target_count(duration, period);
