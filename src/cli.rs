@@ -13,7 +13,7 @@ use crate::config::Config;
 use crate::solve::SizeLimits;
 use crate::telemetry::LogFormat;
 
-/// Joint-motion planning for a 6-DOF arm carrying a laser cutter, over HTTP.
+/// Joint-motion planning for a robot arm carrying a laser cutter, over HTTP.
 #[derive(Debug, Parser)]
 #[command(name = "laserkin", version, args_conflicts_with_subcommands = true)]
 pub struct Cli {
@@ -53,6 +53,9 @@ pub struct ServeArgs {
     /// Request limits.
     #[command(flatten)]
     pub limits: LimitArgs,
+    /// Concurrency and the response cache.
+    #[command(flatten)]
+    pub capacity: CapacityArgs,
     /// Allow browser pages from this origin to call the API (repeat, or comma-separate in the
     /// variable). None by default: no CORS headers, same-origin only.
     #[arg(long = "cors-origin", env = "LASERKIN_CORS_ORIGINS", value_delimiter = ',')]
@@ -64,7 +67,7 @@ pub struct ServeArgs {
     pub web_dir: Option<PathBuf>,
 }
 
-/// The limits of a solve.
+/// The limits of one request and its solve (`serve` and `solve`).
 #[derive(Debug, Clone, Args)]
 pub struct LimitArgs {
     /// Largest request body, bytes (413 beyond).
@@ -82,15 +85,20 @@ pub struct LimitArgs {
     /// Most vertices of one contour of a job, given, imported or offset (422 beyond).
     #[arg(long, env = "LASERKIN_MAX_CONTOUR_VERTICES", default_value_t = SizeLimits::default().max_contour_vertices as u64, value_parser = clap::value_parser!(u64).range(2..))]
     pub max_contour_vertices: u64,
+    /// Time budget of one solve from its admission, ms; a solve past it is stopped (503).
+    #[arg(long, env = "LASERKIN_SOLVE_TIMEOUT_MS", default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub solve_timeout_ms: u64,
+}
+
+/// How many solves the server takes at once, and its response cache (`serve` only).
+#[derive(Debug, Clone, Args)]
+pub struct CapacityArgs {
     /// Solves running at once; one more gets 503 with Retry-After.
     #[arg(long, env = "LASERKIN_MAX_CONCURRENT_SOLVES", default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub max_concurrent_solves: u64,
     /// Solves computing at once (default: one per core); admitted solves beyond wait their turn.
     #[arg(long, env = "LASERKIN_SOLVE_THREADS", value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub solve_threads: Option<u64>,
-    /// Time budget of one solve from its admission, ms; a solve past it is stopped (503).
-    #[arg(long, env = "LASERKIN_SOLVE_TIMEOUT_MS", default_value_t = 10_000, value_parser = clap::value_parser!(u64).range(1..))]
-    pub solve_timeout_ms: u64,
     /// Recent POST /solve responses cached for identical requests (0: no cache; about 300 kB
     /// each for the default task).
     #[arg(long, env = "LASERKIN_CACHE_ENTRIES", default_value_t = 64, value_parser = clap::value_parser!(u64).range(0..=100_000))]
@@ -131,15 +139,22 @@ pub struct SolveArgs {
 impl ServeArgs {
     /// The server configuration these options describe.
     pub fn config(&self) -> Config {
-        let mut c = self.limits.config();
-        c.cors_origins = self.cors_origins.clone();
-        c.web_dir = self.web_dir.clone();
-        c
+        let size = |v: u64| usize::try_from(v).unwrap_or(usize::MAX);
+        let capacity = &self.capacity;
+        Config {
+            max_concurrent_solves: size(capacity.max_concurrent_solves),
+            solve_threads: capacity.solve_threads.map_or_else(|| Config::default().solve_threads, size),
+            cache_entries: size(capacity.cache_entries),
+            cache_bytes: size(capacity.cache_bytes),
+            cors_origins: self.cors_origins.clone(),
+            web_dir: self.web_dir.clone(),
+            ..self.limits.config()
+        }
     }
 }
 
 impl LimitArgs {
-    /// The server configuration of these limits.
+    /// The configuration of these limits, the rest as by default.
     pub fn config(&self) -> Config {
         let size = |v: u64| usize::try_from(v).unwrap_or(usize::MAX);
         Config {
@@ -150,13 +165,8 @@ impl LimitArgs {
                 max_contour_vertices: size(self.max_contour_vertices),
             },
             body_limit: size(self.body_limit),
-            max_concurrent_solves: size(self.max_concurrent_solves),
-            solve_threads: self.solve_threads.map_or_else(|| Config::default().solve_threads, size),
             solve_timeout: Duration::from_millis(self.solve_timeout_ms),
-            cors_origins: Vec::new(),
-            cache_entries: size(self.cache_entries),
-            cache_bytes: size(self.cache_bytes),
-            web_dir: None,
+            ..Config::default()
         }
     }
 }
@@ -234,4 +244,63 @@ pub fn solve(args: &SolveArgs, input: &mut dyn Read) -> Result<Vec<u8>, SolveFai
     let mut out = solved.body;
     out.push(b'\n');
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(std::iter::once("laserkin").chain(args.iter().copied()))
+    }
+
+    #[test]
+    fn serve_takes_every_option_and_maps_it_into_the_config() {
+        let serve = |args: &[&str]| match parse(args).expect("serve parses").command {
+            Some(Command::Serve(s)) => s.config(),
+            None => parse(args).unwrap().serve.config(),
+            Some(other) => panic!("not serve: {other:?}"),
+        };
+        let args = [
+            "--max-points",
+            "500",
+            "--solve-timeout-ms",
+            "250",
+            "--max-concurrent-solves",
+            "3",
+            "--solve-threads",
+            "2",
+            "--cache-entries",
+            "0",
+            "--cache-bytes",
+            "1000",
+        ];
+        for c in [serve(&args), serve(&[&["serve"][..], &args].concat())] {
+            assert_eq!(c.limits.max_points, 500);
+            assert_eq!(c.solve_timeout, Duration::from_millis(250));
+            assert_eq!((c.max_concurrent_solves, c.solve_threads, c.cache_entries, c.cache_bytes), (3, 2, 0, 1000));
+        }
+        let d = serve(&[]);
+        let default = Config::default();
+        assert_eq!((d.max_concurrent_solves, d.cache_entries, d.cache_bytes), (64, 64, 32 << 20));
+        assert_eq!(
+            (d.solve_threads, d.solve_timeout, d.body_limit),
+            (default.solve_threads, default.solve_timeout, default.body_limit)
+        );
+    }
+
+    #[test]
+    fn solve_takes_the_request_limits_and_not_the_servers_capacity() {
+        let Some(Command::Solve(s)) =
+            parse(&["solve", "--max-points", "500", "--solve-timeout-ms", "250"]).unwrap().command
+        else {
+            panic!("solve parses")
+        };
+        let c = s.limits.config();
+        assert_eq!((c.limits.max_points, c.solve_timeout), (500, Duration::from_millis(250)));
+        for option in ["--cache-entries", "--max-concurrent-solves", "--solve-threads", "--cache-bytes"] {
+            let e = parse(&["solve", option, "1"]).expect_err(option);
+            assert_eq!(e.kind(), clap::error::ErrorKind::UnknownArgument, "{option}");
+        }
+    }
 }

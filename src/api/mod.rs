@@ -266,12 +266,15 @@ pub fn solve_to_json(
 #[openapi(
     info(
         title = "laserkin",
-        description = "Joint-motion planning for a 6-DOF anthropomorphic arm carrying a laser cutter: \
-            a polygon to cut in a horizontal plane in, joint trajectories of four inversion methods \
-            (closed form, open loop, closed loop, null-space optimisation) with error, manipulability \
-            and singularity metrics out. Units: mm, rad, s. Poses are 4×4 row-major nested arrays. \
-            Every error is an RFC 9457 problem (application/problem+json) with errors[].path naming \
-            the offending field."
+        description = "Joint-motion planning for a robot arm carrying a laser cutter. In: the arm \
+            (a catalogued industrial arm, DH in either convention or a URDF) and the part (a polygon, \
+            closed contours with arcs, or a DXF or SVG drawing, on a sheet placed anywhere). Out: the \
+            joint trajectories of up to five inversion methods (closed form, open loop, closed loop, \
+            null-space optimisation, and global, the beam's free rotation optimised over the whole \
+            path) with error, manipulability and singularity metrics, timed at a feed rate under the \
+            joints' limits when asked, or a program for the controller (POST /export). Units: mm, \
+            rad, s. Poses are 4×4 row-major nested arrays. Every error is an RFC 9457 problem \
+            (application/problem+json) with errors[].path naming the offending field."
     ),
     // The routed paths come from `routes::api_routes`; this one is served by Swagger UI's own
     // router and only documented.

@@ -1,10 +1,10 @@
-//! The cutting path: a polygon in a horizontal plane, approached from above, traced
-//! with the beam pointing down, and left upwards; each segment interpolated like Robotics
-//! Toolbox `ctraj`.
+//! The cutting path. The default task: a polygon in a horizontal plane, approached from above,
+//! traced with the beam pointing down, and left upwards; each segment interpolated like
+//! Robotics Toolbox `ctraj`.
 //!
-//! Real parts come as several contours with holes, true arcs and a kerf (issue 12): a job of
-//! contours, imported from a drawing or given as vertices, nested, offset, ordered, given leads
-//! and sampled onto a sheet placed anywhere.
+//! Real parts come as several contours with holes, true arcs and a kerf: a job of contours,
+//! imported from a drawing or given as vertices, nested, offset, ordered, given leads and
+//! sampled onto a sheet placed anywhere.
 //!
 //! - [`polygon`]: the validated polygon (simple, non-degenerate, either winding);
 //! - [`trajectory`]: time scalings and the Cartesian path with time stamps; [`Move`] kinds;
