@@ -314,12 +314,19 @@ impl Evaluation {
     /// (damping in use, or J Jᵀ singular). G makes both the manipulability gradient and the
     /// null-space projection of six joints.
     pub fn compute_pinv_columns(&mut self) -> bool {
-        if !self.pinv_cols_valid
-            && let Some(ch) = self.undamped_factor()
-        {
-            let ch = *ch;
-            ch.solve_columns_into(&self.jt, &mut self.pinv_cols);
-            self.pinv_cols_valid = true;
+        if !self.pinv_cols_valid {
+            // [`Self::undamped_factor`] by field, so that it is read in place while G is written.
+            let factor = if self.damped {
+                None
+            } else if self.regularised {
+                self.damped_factor.as_ref()
+            } else {
+                self.has_undamped.then_some(&self.undamped)
+            };
+            if let Some(ch) = factor {
+                ch.solve_columns_into(&self.jt, &mut self.pinv_cols);
+                self.pinv_cols_valid = true;
+            }
         }
         self.pinv_cols_valid
     }
