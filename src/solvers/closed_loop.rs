@@ -172,7 +172,7 @@ pub(crate) fn replay(
                 || !t.has_null_velocity
                 || record.predicted[(i - 1) * dof..i * dof]
                     .iter()
-                    .zip(t.null_velocity.iter())
+                    .zip(t.null_velocity.as_slice())
                     .all(|(q, v)| (q + path.dt * v).to_bits() == q.to_bits()));
         if !shared {
             return t.run_from(i, problem, params, Some((secondary, k0)), baseline, control, None);
