@@ -801,8 +801,8 @@ impl Finisher<'_> {
             for (name, series, threshold) in
                 [("elbow", &s.elbow, t.elbow), ("shoulder", &s.shoulder, t.shoulder), ("wrist", &s.wrist, t.wrist)]
             {
-                if let Some((i, v)) = series.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1))
-                    && *v < threshold
+                if let Some((i, v)) = first_minimum(series)
+                    && v < threshold
                 {
                     let message = format!(
                         "near the {name} singularity: measure {v:.3e} below the threshold {threshold} (minimum at point {i})"
@@ -827,6 +827,25 @@ impl Finisher<'_> {
     }
 }
 
+/// The first smallest value of `series` by [`f64::total_cmp`] and its index (what `min_by` with
+/// it gives), comparing each value's total-order key with the smallest one's.
+fn first_minimum(series: &[f64]) -> Option<(usize, f64)> {
+    // The key of `f64::total_cmp`: the bits, with the magnitude bits flipped for negative values.
+    let key = |v: f64| {
+        let bits = v.to_bits() as i64;
+        bits ^ (((bits >> 63) as u64) >> 1) as i64
+    };
+    let (&first, rest) = series.split_first()?;
+    let (mut at, mut smallest) = (0, key(first));
+    for (i, &v) in rest.iter().enumerate() {
+        let k = key(v);
+        if k < smallest {
+            (at, smallest) = (i + 1, k);
+        }
+    }
+    Some((at, series[at]))
+}
+
 /// Whether `run` has `result`'s joints and per-point series to the bit, hence its metrics.
 fn same_series(run: &Run, result: &MethodResult) -> bool {
     let bits = crate::solvers::same_bits;
@@ -846,13 +865,39 @@ fn same_series(run: &Run, result: &MethodResult) -> bool {
 
 fn deviation(r: &MethodResult, analytic: &MethodResult) -> Deviation {
     let (mut max, mut sq, mut count) = (0.0f64, 0.0, 0usize);
-    for (a, b) in r.joints.iter().zip(analytic.joints.iter()) {
-        for (x, y) in a.iter().zip(b) {
-            let d = wrap_to_pi(x - y).abs();
-            max = max.max(d);
-            sq += d * d;
-            count += 1;
+    // Point-major values of the same arm, so the points the two have in common are the values
+    // they have in common.
+    for (x, y) in r.joints.values().iter().zip(analytic.joints.values()) {
+        let d = wrap_to_pi(x - y).abs();
+        // A comparison rather than f64::max: the same result for d ≥ 0 or NaN (skipped by both).
+        if d > max {
+            max = d;
         }
+        sq += d * d;
+        count += 1;
     }
     Deviation { method: r.method, max, rms: if count > 0 { (sq / count as f64).sqrt() } else { 0.0 } }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+
+    use super::*;
+
+    /// [`first_minimum`] is `min_by` with `total_cmp` over the enumerated values: ties (the
+    /// first wins), −0.0 and 0.0, NaN of either sign, the infinities.
+    #[test]
+    fn first_minimum_is_min_by_total_cmp() {
+        let values =
+            [0.0, -0.0, 1.0, -1.0, 2.5, f64::NAN, -f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e-300, -1e-300];
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        for len in 0..40 {
+            for _ in 0..50 {
+                let series: Vec<f64> = (0..len).map(|_| values[rng.gen_range(0..values.len())]).collect();
+                let want = series.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).map(|(i, v)| (i, v.to_bits()));
+                assert_eq!(first_minimum(&series).map(|(i, v)| (i, v.to_bits())), want, "{series:?}");
+            }
+        }
+    }
 }

@@ -93,6 +93,10 @@ impl JointPath {
     pub fn point(&self, i: usize) -> &[f64] {
         &self.values[i * self.dof..(i + 1) * self.dof]
     }
+    /// Every joint value, point-major: point i's joints are the `dof` values from i·dof.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
     /// Iterates over the configurations.
     pub fn iter(&self) -> impl Iterator<Item = &[f64]> {
         self.values.chunks_exact(self.dof.max(1))
