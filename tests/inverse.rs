@@ -442,3 +442,25 @@ fn arms_outside_the_families_get_the_numerical_inverse() {
         assert!(sols.iter().any(|s| same_modulo_turns(&s.q, &q, 1e-7)), "{q:?}");
     }
 }
+
+#[test]
+fn a_reused_branch_buffer_solves_as_a_fresh_one() {
+    // The analytic method keeps one buffer for the whole path: what earlier poses left in it
+    // changes nothing, to the bit, in every branch of every preset.
+    use laserkin::kinematics::ik::families::Branch;
+    for preset in presets::all() {
+        let robot = preset.robot();
+        let ik = InverseKinematics::new(&robot).unwrap();
+        let mut branches = [Branch::default(); 8];
+        for q in configurations(23, 40) {
+            let target = robot.forward(&q);
+            let Ok(all) = ik.solve_all(&target) else { continue };
+            for s in all.iter() {
+                let fresh = ik.solve_unverified(&target, s.configuration);
+                let reused = ik.solve_unverified_into(&target, s.configuration, &mut branches);
+                let bits = |r: &Result<([f64; 6], _), _>| r.as_ref().ok().map(|(q, d)| (q.map(f64::to_bits), *d));
+                assert_eq!(bits(&reused), bits(&fresh), "{}: {q:?} {:?}", preset.id, s.configuration);
+            }
+        }
+    }
+}

@@ -3,6 +3,7 @@
 
 use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
 use crate::kinematics::angles::{nearest, unwrap_configuration, wrapped_distance};
+use crate::kinematics::ik::families::Branch;
 use crate::kinematics::manipulability::task_manipulability;
 use crate::kinematics::{Configuration, InverseKinematics};
 use crate::warning::WarningCode;
@@ -27,10 +28,11 @@ pub fn run(
     let mut jacobian = nalgebra::Matrix6xX::zeros(6);
     let mut jt = nalgebra::Matrix5xX::zeros(6);
     let mut trig = [(0.0, 1.0); 6];
+    let mut branches = [Branch::default(); 8];
     for (i, target) in path.poses.iter().enumerate() {
         // Unverified here: the pose computed below for the metrics is the FK verification, and
         // its position and beam errors are what the result reports.
-        let (mut q, degenerate) = match geometry.solve_unverified(target, configuration) {
+        let (mut q, degenerate) = match geometry.solve_unverified_into(target, configuration, &mut branches) {
             Ok(s) => s,
             Err(e) => {
                 // The orchestrator checks reach before any solver runs; this is a safety net.

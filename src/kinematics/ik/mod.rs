@@ -266,9 +266,19 @@ impl InverseKinematics {
         target: &Pose,
         configuration: Configuration,
     ) -> Result<([f64; 6], Degeneracy), Unreachable> {
+        self.solve_unverified_into(target, configuration, &mut [Branch::default(); 8])
+    }
+
+    /// [`Self::solve_unverified`] in the caller's branch buffer `branches` (what it holds is
+    /// overwritten), reused from pose to pose instead of made for each.
+    pub fn solve_unverified_into(
+        &self,
+        target: &Pose,
+        configuration: Configuration,
+        branches: &mut [Branch; 8],
+    ) -> Result<([f64; 6], Degeneracy), Unreachable> {
         let Some(cf) = &self.closed_form else { return self.solve(target, configuration).map(|s| (s.q, s.degenerate)) };
-        let mut branches = [Branch::default(); 8];
-        let n = cf.solver.solve(target, Some(configuration), &mut branches)?;
+        let n = cf.solver.solve(target, Some(configuration), branches)?;
         let b = branches[..n].first().ok_or(Unreachable::NoSolution)?;
         let q = b.q;
         if cf.refine {
