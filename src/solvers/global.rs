@@ -574,40 +574,52 @@ fn representatives(q: &[f64; 6], limits: &[JointLimit], out: &mut Vec<[f64; 6]>)
     let mut turns = [(0i64, 0i64); 6];
     let mut single = true;
     for k in 0..6 {
-        let l = &limits[k];
-        let lo = ceil_to_i64((l.lower - q[k]) / tau);
-        let hi = floor_to_i64((l.upper - q[k]) / tau);
+        let (lo, hi) = turns_within(q[k], &limits[k]);
         if lo > hi {
             return;
         }
         single &= lo == hi;
         turns[k] = (lo, hi);
     }
-    // The common case: one turn per joint, one representative.
+    // The first turn of every joint; the common case has no other.
+    out.push(std::array::from_fn(|k| q[k] + turns[k].0 as f64 * tau));
     if single {
-        out.push(std::array::from_fn(|k| q[k] + turns[k].0 as f64 * tau));
         return;
     }
-    // Per joint: the rows so far take its first turn, then copies of them each further turn
-    // while there is room.
-    let mut rows = [[0.0; 6]; MAX_REPRESENTATIVES];
-    let mut len = 1;
+    // Per joint: copies of the rows so far, each further turn while there is room.
     for (k, &(lo, hi)) in turns.iter().enumerate() {
-        let n = len;
-        let first = q[k] + lo as f64 * tau;
-        rows[..n].iter_mut().for_each(|row| row[k] = first);
+        let n = out.len();
         let mut turn = lo;
-        while turn < hi && len < MAX_REPRESENTATIVES {
+        while turn < hi && out.len() < MAX_REPRESENTATIVES {
             turn += 1;
             let v = q[k] + turn as f64 * tau;
-            for r in 0..n.min(MAX_REPRESENTATIVES - len) {
-                rows[len] = rows[r];
-                rows[len][k] = v;
-                len += 1;
+            for r in 0..n.min(MAX_REPRESENTATIVES - out.len()) {
+                let mut row = out[r];
+                row[k] = v;
+                out.push(row);
             }
         }
     }
-    out.extend_from_slice(&rows[..len]);
+}
+
+/// The least distance below a full turn, rad, at which [`turns_within`] divides: a distance d
+/// from a limit with |d| ≤ `WITHIN_TURN` gives |d/2π| ≤ 1 − 2⁻⁵² after rounding.
+const WITHIN_TURN: f64 = std::f64::consts::TAU - 1e-9;
+
+/// The turns k with `l.lower ≤ q + 2πk ≤ l.upper` as `lo..=hi`: ⌈(lower − q)/2π⌉ and
+/// ⌊(upper − q)/2π⌋, both rounded as computed, without the division where the answer is 0.
+///
+/// Exact: with b = fl(lower − q) in [−W, 0] (W = [`WITHIN_TURN`] < 2π(1 − 2⁻⁵²)), b/2π lies in
+/// [−(1 − 2⁻⁵²), 0], whose ends are doubles, so its rounding does too and its ceiling is 0
+/// (−0 included); likewise a = fl(upper − q) in [0, W] gives a floor of 0. Any other distance
+/// (past a limit, a turn or more away, NaN) takes the division.
+#[inline]
+fn turns_within(q: f64, l: &JointLimit) -> (i64, i64) {
+    let (below, above) = (l.lower - q, l.upper - q);
+    let tau = std::f64::consts::TAU;
+    let lo = if (-WITHIN_TURN..=0.0).contains(&below) { 0 } else { ceil_to_i64(below / tau) };
+    let hi = if (0.0..=WITHIN_TURN).contains(&above) { 0 } else { floor_to_i64(above / tau) };
+    (lo, hi)
 }
 
 /// `x.ceil() as i64` (saturating, NaN to 0) without the rounding call: the truncation, raised
@@ -1313,6 +1325,90 @@ mod tests {
         for x in xs {
             assert_eq!(ceil_to_i64(x), x.ceil() as i64, "{x}");
             assert_eq!(floor_to_i64(x), x.floor() as i64, "{x}");
+        }
+    }
+
+    /// [`representatives`] by the division for every joint: ⌈(lower − q)/2π⌉ and
+    /// ⌊(upper − q)/2π⌋, the rows built on a zeroed table.
+    fn representatives_by_division(q: &[f64; 6], limits: &[JointLimit]) -> Vec<[f64; 6]> {
+        let tau = std::f64::consts::TAU;
+        let mut turns = [(0i64, 0i64); 6];
+        for k in 0..6 {
+            let l = &limits[k];
+            let lo = ceil_to_i64((l.lower - q[k]) / tau);
+            let hi = floor_to_i64((l.upper - q[k]) / tau);
+            if lo > hi {
+                return Vec::new();
+            }
+            turns[k] = (lo, hi);
+        }
+        let mut rows = [[0.0; 6]; MAX_REPRESENTATIVES];
+        let mut len = 1;
+        for (k, &(lo, hi)) in turns.iter().enumerate() {
+            let n = len;
+            let first = q[k] + lo as f64 * tau;
+            rows[..n].iter_mut().for_each(|row| row[k] = first);
+            let mut turn = lo;
+            while turn < hi && len < MAX_REPRESENTATIVES {
+                turn += 1;
+                let v = q[k] + turn as f64 * tau;
+                for r in 0..n.min(MAX_REPRESENTATIVES - len) {
+                    rows[len] = rows[r];
+                    rows[len][k] = v;
+                    len += 1;
+                }
+            }
+        }
+        rows[..len].to_vec()
+    }
+
+    /// A joint value for the representative tests: mostly inside a turn, often at or next to a
+    /// limit or ±π, sometimes far out or not a number.
+    fn joint_value() -> impl proptest::strategy::Strategy<Value = f64> {
+        use proptest::prelude::*;
+        let pi = std::f64::consts::PI;
+        prop_oneof![
+            4 => -3.2..3.2f64,
+            1 => prop_oneof![Just(pi), Just(-pi), Just(0.0), Just(-0.0), Just(pi - 1e-12), Just(-pi + 1e-12)],
+            1 => (-3.2..3.2f64, -3i64..=3).prop_map(|(x, ulps)| f64::from_bits((x.to_bits() as i64 + ulps) as u64)),
+            1 => -40.0..40.0f64,
+            1 => prop_oneof![Just(f64::NAN), Just(f64::INFINITY), Just(1e-310), Just(-1e-310)],
+        ]
+    }
+
+    /// Joint limits for the representative tests: ±π (the default), a turn less or more by a
+    /// hair or by the division's margin, several turns, a narrow range, the ends of a
+    /// joint value.
+    fn joint_limit() -> impl proptest::strategy::Strategy<Value = JointLimit> {
+        use proptest::prelude::*;
+        let pi = std::f64::consts::PI;
+        let tau = std::f64::consts::TAU;
+        prop_oneof![
+            3 => Just(JointLimit { lower: -pi, upper: pi }),
+            1 => (-0.3..0.3f64).prop_map(move |c| JointLimit { lower: c - pi, upper: c + pi }),
+            1 => (-3i64..=3).prop_map(move |u| JointLimit { lower: -pi, upper: f64::from_bits((pi.to_bits() as i64 + u) as u64) }),
+            1 => (-2e-9..2e-9f64).prop_map(move |d| JointLimit { lower: -pi - d, upper: pi }),
+            1 => (1.0..14.0f64, -1.0..1.0f64).prop_map(|(r, c)| JointLimit { lower: c - r, upper: c + r }),
+            1 => (-3.0..3.0f64, 0.0..0.5f64).prop_map(|(a, w)| JointLimit { lower: a, upper: a + w }),
+            1 => joint_value().prop_filter("finite", |x| x.is_finite()).prop_map(move |x| JointLimit { lower: x - tau, upper: x }),
+        ]
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
+
+        /// The representatives, whose turns skip the division inside a turn of a limit, are
+        /// those of the division form to the bit, in the same order.
+        #[test]
+        fn representatives_equal_the_division_form(
+            q in proptest::array::uniform6(joint_value()),
+            limits in proptest::array::uniform6(joint_limit()),
+        ) {
+            let mut out = Vec::new();
+            representatives(&q, &limits, &mut out);
+            let want = representatives_by_division(&q, &limits);
+            let bits = |v: &[[f64; 6]]| v.iter().map(|r| r.map(f64::to_bits)).collect::<Vec<_>>();
+            proptest::prop_assert_eq!(bits(&out), bits(&want));
         }
     }
 
