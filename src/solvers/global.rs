@@ -328,34 +328,42 @@ impl Layer {
     fn index(&mut self, step: &[f64; 6]) {
         let nodes = &self.nodes;
         let reach = reach_of(step);
-        let mut members: [Vec<u32>; 8] = Default::default();
-        for (k, n) in nodes.iter().enumerate() {
-            members[n.branch as usize].push(k as u32);
+        // The node indices grouped by branch, each group in increasing order (a counting sort).
+        let mut start = [0usize; 9];
+        for n in nodes {
+            start[n.branch as usize + 1] += 1;
         }
-        self.sorted = members
-            .into_iter()
-            .map(|node| {
-                if node.is_empty() {
+        for g in 0..8 {
+            start[g + 1] += start[g];
+        }
+        let mut fill = start;
+        let mut grouped = vec![0u32; nodes.len()];
+        for (k, n) in nodes.iter().enumerate() {
+            let g = n.branch as usize;
+            grouped[fill[g]] = k as u32;
+            fill[g] += 1;
+        }
+        let mut keyed: Vec<(i64, u32)> = Vec::with_capacity((0..8).map(|g| start[g + 1] - start[g]).max().unwrap_or(0));
+        self.sorted = (0..8)
+            .map(|g| {
+                let members = &grouped[start[g]..start[g + 1]];
+                if members.is_empty() {
                     return Sorted::default();
                 }
-                let whole = bounding_box(node.iter().map(|&n| &nodes[n as usize]));
+                let whole = bounding_box(members.iter().map(|&n| &nodes[n as usize]));
                 let spread = |k: usize| (whole.1[k] - whole.0[k]) / step[k];
                 let key = (0..6).max_by(|&a, &b| spread(a).total_cmp(&spread(b))).unwrap_or(0);
-                // Each key value with the integer whose order is that of `f64::total_cmp`.
-                let mut keyed: Vec<(i64, f64, u32)> = node
-                    .iter()
-                    .map(|&n| {
-                        let x = nodes[n as usize].q[key];
-                        let bits = x.to_bits() as i64;
-                        (bits ^ (((bits >> 63) as u64) >> 1) as i64, x, n)
-                    })
-                    .collect();
+                // Each key value as the integer whose order is that of `f64::total_cmp`.
+                keyed.clear();
+                keyed.extend(members.iter().map(|&n| {
+                    let bits = nodes[n as usize].q[key].to_bits() as i64;
+                    (bits ^ (((bits >> 63) as u64) >> 1) as i64, n)
+                }));
                 // Stable, on node indices in increasing order: ties stay in index order. Along
                 // the angle the key runs in long monotone stretches, which a stable sort merges.
                 keyed.sort_by_key(|p| p.0);
-                let pairs: Vec<(f64, u32)> = keyed.into_iter().map(|p| (p.1, p.2)).collect();
-                let node: Vec<u32> = pairs.iter().map(|p| p.1).collect();
-                let value = pairs.iter().map(|p| p.0).collect();
+                let node: Vec<u32> = keyed.iter().map(|p| p.1).collect();
+                let value = node.iter().map(|&n| nodes[n as usize].q[key]).collect();
                 let boxes = node
                     .chunks(BLOCK)
                     .map(|c| widened(bounding_box(c.iter().map(|&n| &nodes[n as usize])), &reach))
@@ -699,7 +707,9 @@ impl NodePhase<'_> {
         let limits = robot.joint_limits();
         let damping = Damping::none();
         let (target, beam) = (&path.poses[i], &path.beams[i]);
-        let mut nodes = Vec::new();
+        // Room for two representatives of every branch at every angle (a joint at ±π of
+        // limits ±π has two), given back once the layer is complete.
+        let mut nodes = Vec::with_capacity(2 * 8 * self.turns.len());
         let mut feasible = 0usize;
         let mut branches = [Branch::default(); 8];
         // One verified solution: its representatives, evaluated once (whole turns change
@@ -759,6 +769,7 @@ impl NodePhase<'_> {
                 }
             }
         }
+        nodes.shrink_to_fit();
         let mut layer = Layer { nodes, sorted: Vec::new() };
         layer.index(&self.step);
         (layer, feasible)
