@@ -650,9 +650,11 @@ fn branch_index(c: Configuration) -> u8 {
     Configuration::all().iter().position(|x| *x == c).unwrap_or(0) as u8
 }
 
-/// The joint-limit term (1/n)Σ(2(q − q̄)/range)² of one configuration.
-fn limit_cost(q: &[f64; 6], limits: &[JointLimit]) -> f64 {
-    q.iter().zip(limits).map(|(q, l)| (2.0 * (q - l.mid()) / l.range()).powi(2)).sum::<f64>() / 6.0
+/// The joint-limit term (1/n)Σ(2(q − q̄)/range)² of one configuration, from each joint's
+/// middle q̄ and range (`(mid, range)`, per joint).
+#[inline]
+fn limit_cost(q: &[f64; 6], centre: &[(f64, f64); 6]) -> f64 {
+    q.iter().zip(centre).map(|(q, &(mid, range))| (2.0 * (q - mid) / range).powi(2)).sum::<f64>() / 6.0
 }
 
 /// Whether a configuration's singularity measures are all at or above the thresholds.
@@ -876,13 +878,14 @@ pub fn run_with_threads(
     let total_nodes = n * a * 8;
     let m_ref = layers.iter().flat_map(|l| l.nodes.iter().map(|n| n.manipulability)).fold(0.0, f64::max);
     let w = params.weights;
+    let centre: [(f64, f64); 6] = std::array::from_fn(|k| (limits[k].mid(), limits[k].range()));
     let node_cost: Vec<Vec<f64>> = layers
         .iter()
         .map(|l| {
             l.nodes
                 .iter()
                 .map(|n| {
-                    w.manipulability * (m_ref / n.manipulability - 1.0) + w.joint_limits * limit_cost(&n.q, limits)
+                    w.manipulability * (m_ref / n.manipulability - 1.0) + w.joint_limits * limit_cost(&n.q, &centre)
                 })
                 .collect()
         })
