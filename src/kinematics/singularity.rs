@@ -67,4 +67,29 @@ impl SingularityMeasures {
         }
         out
     }
+
+    /// Whether no measure is below its threshold: [`Self::near`] is empty.
+    #[inline]
+    pub fn clear_of(&self, t: &SingularityThresholds) -> bool {
+        !(self.elbow < t.elbow || self.shoulder < t.shoulder || self.wrist < t.wrist)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clear_of_is_near_empty() {
+        let t = SingularityThresholds::default();
+        let values = [0.0, 0.04, 0.05, 0.06, 4.9, 5.0, 5.1, f64::NAN, f64::INFINITY];
+        for &elbow in &values {
+            for &shoulder in &values {
+                for &wrist in &values {
+                    let s = SingularityMeasures { elbow, shoulder, wrist };
+                    assert_eq!(s.clear_of(&t), s.near(&t).is_empty(), "{s:?}");
+                }
+            }
+        }
+    }
 }

@@ -663,7 +663,7 @@ fn clear_of_singularities(
     state: &Evaluation,
     thresholds: &SingularityThresholds,
 ) -> bool {
-    geometry.singularity(&state.reached, &state.jacobian).is_none_or(|s| s.near(thresholds).is_empty())
+    geometry.singularity(&state.reached, &state.jacobian).is_none_or(|s| s.clear_of(thresholds))
 }
 
 /// The pose of point `target` turned by `angle` about its beam (the tool z axis).
