@@ -578,6 +578,12 @@ impl Graph<'_> {
 fn representatives(q: &[f64; 6], limits: &[JointLimit], out: &mut Vec<[f64; 6]>) {
     out.clear();
     let tau = std::f64::consts::TAU;
+    // The common case: every joint within a turn of both its limits, its only turn k = 0
+    // (see `turns_within`), one representative q + 0·2π.
+    if (0..6).all(|k| within_turn(q[k], &limits[k])) {
+        out.push(q.map(|x| x + 0.0));
+        return;
+    }
     // Per joint the turns k with lower ≤ q + 2πk ≤ upper, lo..=hi.
     let mut turns = [(0i64, 0i64); 6];
     let mut single = true;
@@ -589,7 +595,7 @@ fn representatives(q: &[f64; 6], limits: &[JointLimit], out: &mut Vec<[f64; 6]>)
         single &= lo == hi;
         turns[k] = (lo, hi);
     }
-    // The first turn of every joint; the common case has no other.
+    // The first turn of every joint, the only representative when each has one turn.
     out.push(std::array::from_fn(|k| q[k] + turns[k].0 as f64 * tau));
     if single {
         return;
@@ -628,6 +634,13 @@ fn turns_within(q: f64, l: &JointLimit) -> (i64, i64) {
     let lo = if (-WITHIN_TURN..=0.0).contains(&below) { 0 } else { ceil_to_i64(below / tau) };
     let hi = if (0.0..=WITHIN_TURN).contains(&above) { 0 } else { floor_to_i64(above / tau) };
     (lo, hi)
+}
+
+/// Whether [`turns_within`] gives the single turn 0 by its comparisons alone.
+#[inline]
+fn within_turn(q: f64, l: &JointLimit) -> bool {
+    let (below, above) = (l.lower - q, l.upper - q);
+    (-WITHIN_TURN..=0.0).contains(&below) && (0.0..=WITHIN_TURN).contains(&above)
 }
 
 /// `x.ceil() as i64` (saturating, NaN to 0) without the rounding call: the truncation, raised
