@@ -616,8 +616,8 @@ fn representatives(q: &[f64; 6], limits: &[JointLimit], out: &mut Vec<[f64; 6]>)
     }
 }
 
-/// The least distance below a full turn, rad, at which [`turns_within`] divides: a distance d
-/// from a limit with |d| ≤ `WITHIN_TURN` gives |d/2π| ≤ 1 − 2⁻⁵² after rounding.
+/// The largest distance from a limit, rad, that [`turns_within`] settles without the division:
+/// a distance d with |d| ≤ `WITHIN_TURN` gives |d/2π| ≤ 1 − 2⁻⁵² after rounding.
 const WITHIN_TURN: f64 = std::f64::consts::TAU - 1e-9;
 
 /// The turns k with `l.lower ≤ q + 2πk ≤ l.upper` as `lo..=hi`: ⌈(lower − q)/2π⌉ and
