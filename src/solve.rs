@@ -17,7 +17,8 @@ use crate::solvers::closed_loop::{self, ClosedLoopParams};
 use crate::solvers::global::{self, GlobalParams, GlobalReport};
 use crate::solvers::nullspace::{self, NullspaceParams, NullspaceReport};
 use crate::solvers::{
-    Control, Flow, JointPath, Method, Metrics, Outcome, PerStep, Problem, Run, StepReport, Stopped, analytic, open_loop,
+    Control, Flow, JointPath, Method, Metrics, Outcome, PerStep, Problem, Run, StepReport, Stopped, analytic,
+    open_loop, total_order_key,
 };
 use crate::timing::Timing;
 use crate::timing::plan::{TimingParams, TimingPlan, TimingSpec};
@@ -830,15 +831,10 @@ impl Finisher<'_> {
 /// The first smallest value of `series` by [`f64::total_cmp`] and its index (what `min_by` with
 /// it gives), comparing each value's total-order key with the smallest one's.
 fn first_minimum(series: &[f64]) -> Option<(usize, f64)> {
-    // The key of `f64::total_cmp`: the bits, with the magnitude bits flipped for negative values.
-    let key = |v: f64| {
-        let bits = v.to_bits() as i64;
-        bits ^ (((bits >> 63) as u64) >> 1) as i64
-    };
     let (&first, rest) = series.split_first()?;
-    let (mut at, mut smallest) = (0, key(first));
+    let (mut at, mut smallest) = (0, total_order_key(first));
     for (i, &v) in rest.iter().enumerate() {
-        let k = key(v);
+        let k = total_order_key(v);
         if k < smallest {
             (at, smallest) = (i + 1, k);
         }

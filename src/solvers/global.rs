@@ -42,7 +42,7 @@ use nalgebra::{DVector, Matrix3};
 
 use super::closed_loop::ClosedLoopParams;
 use super::differential::{Damping, Evaluation, task_error};
-use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped};
+use super::{Control, JointPath, Method, Note, Outcome, PerStep, Problem, Run, StepReport, Stopped, total_order_key};
 use crate::kinematics::angles::{unwrap_towards, wrap_to_pi};
 use crate::kinematics::ik::{self, families::Branch};
 use crate::kinematics::pose::rot_z;
@@ -355,10 +355,7 @@ impl Layer {
                 let key = (0..6).max_by(|&a, &b| spread(a).total_cmp(&spread(b))).unwrap_or(0);
                 // Each key value as the integer whose order is that of `f64::total_cmp`.
                 keyed.clear();
-                keyed.extend(members.iter().map(|&n| {
-                    let bits = nodes[n as usize].q[key].to_bits() as i64;
-                    (bits ^ (((bits >> 63) as u64) >> 1) as i64, n)
-                }));
+                keyed.extend(members.iter().map(|&n| (total_order_key(nodes[n as usize].q[key]), n)));
                 // Stable, on node indices in increasing order: ties stay in index order. Along
                 // the angle the key runs in long monotone stretches, which a stable sort merges.
                 keyed.sort_by_key(|p| p.0);

@@ -134,6 +134,14 @@ pub fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
+/// The integer whose order is that of [`f64::total_cmp`]: the bits, with the magnitude bits
+/// flipped for negative values (sorting or comparing by it is the total order, cheaper).
+#[inline]
+pub fn total_order_key(x: f64) -> i64 {
+    let bits = x.to_bits() as i64;
+    bits ^ (((bits >> 63) as u64) >> 1) as i64
+}
+
 /// One point of a method's progress, as the callback sees it.
 #[derive(Clone, Copy, Debug)]
 pub struct StepReport<'a> {
