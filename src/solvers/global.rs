@@ -576,7 +576,8 @@ fn representatives(q: &[f64; 6], limits: &[JointLimit], out: &mut Vec<[f64; 6]>)
     out.clear();
     let tau = std::f64::consts::TAU;
     // The common case: every joint within a turn of both its limits, its only turn k = 0
-    // (see `turns_within`), one representative q + 0·2π.
+    // (see `turns_within`), one representative q + 0·2π (written as q + 0.0, which turns a
+    // −0.0 into 0.0 as the general form's q + k·2π does).
     if (0..6).all(|k| within_turn(q[k], &limits[k])) {
         out.push(q.map(|x| x + 0.0));
         return;
