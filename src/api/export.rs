@@ -15,7 +15,7 @@ use utoipa::openapi::schema::Schema;
 use utoipa::openapi::{Ref, RefOr};
 use utoipa::{PartialSchema, ToSchema};
 
-use super::json::{ApiJson, parse_json, parse_json_taking};
+use super::json::{ApiJson, opt_object, parse_json, parse_json_taking};
 use super::problem::ApiError;
 use super::request::{MethodName, SolveRequest};
 use super::routes::{JsonBodyErrors, SolveUnavailable};
@@ -59,10 +59,10 @@ pub struct ExportSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub method: Option<MethodName>,
     /// URScript options.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "opt_object", skip_serializing_if = "Option::is_none")]
     pub urscript: Option<UrScriptWire>,
     /// KRL options.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, deserialize_with = "opt_object", skip_serializing_if = "Option::is_none")]
     pub krl: Option<KrlWire>,
 }
 

@@ -447,6 +447,9 @@ async fn export_errors_are_named() {
             json!({"task": {"feed": 50}, "export": {"format": "krl", "krl": {"approach_percent": 0}}}),
             "export.krl.approach_percent",
         ),
+        // Options are objects: serde would read a struct from an array of its fields in order.
+        (json!({"task": {"feed": 50}, "export": {"format": "urscript", "urscript": [null, null]}}), "export.urscript"),
+        (json!({"task": {"feed": 50}, "export": {"format": "krl", "krl": [1]}}), "export.krl"),
         (
             json!({"task": {"feed": 50}, "methods": ["analytic"], "export": {"format": "csv", "method": "closed_loop"}}),
             "timing_method",
