@@ -340,6 +340,8 @@ try {
     for (let i = 0; i < d.length; i += 4) if (d[i] > 170 && d[i + 1] < 150 && d[i + 2] < 150 && d[i] - d[i + 1] > 60) n++;
     return n;
   });
+  // Counted on a frame drawn at the restored width (the canvas may still hold the 375 px one).
+  await frame();
   const redBefore = await reddish();
   await page.setInputFiles("#job-file", { name: "plate.dxf", mimeType: "application/dxf", buffer: Buffer.from(plate) });
   await waitStatus(/Opened plate\.dxf|not a DXF/);
