@@ -143,6 +143,24 @@ struct Head {
     regularised: Option<Option<Ldlt5>>,
 }
 
+/// [`Evaluation::undamped_factor`] from the evaluation's fields (`undamped`: the undamped
+/// factor when it exists): none when damping is in use, else the factor J⁺ applies.
+#[inline(always)]
+fn undamped_factor_of<'a>(
+    damped: bool,
+    regularised: bool,
+    damped_factor: &'a Option<Ldlt5>,
+    undamped: Option<&'a Ldlt5>,
+) -> Option<&'a Ldlt5> {
+    if damped {
+        None
+    } else if regularised {
+        damped_factor.as_ref()
+    } else {
+        undamped
+    }
+}
+
 impl Evaluation {
     /// Buffers for a robot.
     pub fn new(robot: &Robot) -> Self {
@@ -242,7 +260,7 @@ impl Evaluation {
 
     /// The L D Lᵀ factor of the undamped J Jᵀ, when it exists and no damping is in use.
     pub fn undamped_factor(&self) -> Option<&Ldlt5> {
-        if self.damped { None } else { self.chol() }
+        undamped_factor_of(self.damped, self.regularised, &self.damped_factor, self.undamped_ref())
     }
 
     /// The factor J⁺ applies: of J Jᵀ + λ²I when regularised, else of J Jᵀ.
@@ -315,15 +333,10 @@ impl Evaluation {
     /// null-space projection of six joints.
     pub fn compute_pinv_columns(&mut self) -> bool {
         if !self.pinv_cols_valid {
-            // [`Self::undamped_factor`] by field, so that it is read in place while G is written.
-            let factor = if self.damped {
-                None
-            } else if self.regularised {
-                self.damped_factor.as_ref()
-            } else {
-                self.has_undamped.then_some(&self.undamped)
-            };
-            if let Some(ch) = factor {
+            // [`Self::undamped_factor`] from the fields, so that it is read in place while G is
+            // written.
+            let undamped = self.has_undamped.then_some(&self.undamped);
+            if let Some(ch) = undamped_factor_of(self.damped, self.regularised, &self.damped_factor, undamped) {
                 ch.solve_columns_into(&self.jt, &mut self.pinv_cols);
                 self.pinv_cols_valid = true;
             }
