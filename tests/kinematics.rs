@@ -167,10 +167,16 @@ proptest! {
             }
             for task in [BeamTask::vertical(), BeamTask::new(Vector3::new(bx, by, -1.0))] {
                 let (w, analytic) = robot.task_manipulability_gradient(&q, &task);
-                // h = 1e-5 balances truncation (h²) and the rounding of w (1/h): with a tilted
-                // beam w can be 1/20 of |∇w|, and h = 1e-6 let the reference's own noise reach
-                // 1.2e-6·|∇w| (tests/kinematics.proptest-regressions keeps the cases found).
-                let numeric = robot.task_manipulability_gradient_numeric(&q, &task, 1e-5);
+                // The reference is Richardson's extrapolation of central differences at h and h/2:
+                // its truncation error is O(h⁴) instead of O(h²). Plain central differences at
+                // h = 1e-5 were off by 8e-6·|∇w| near a wrist singularity (q5 = 3.115, where the
+                // third derivative is large), and h = 1e-6 let the rounding of w reach
+                // 1.2e-6·|∇w| with a tilted beam (tests/kinematics.proptest-regressions keeps the
+                // cases found).
+                let h = 1e-4;
+                let coarse = robot.task_manipulability_gradient_numeric(&q, &task, h);
+                let fine = robot.task_manipulability_gradient_numeric(&q, &task, h / 2.0);
+                let numeric = (fine * 4.0 - coarse) / 3.0;
                 let scale = analytic.amax().max(w).max(1.0);
                 prop_assert!((&analytic - &numeric).amax() <= 1e-6 * scale, "analytic {} numeric {}", analytic, numeric);
             }
