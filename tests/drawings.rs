@@ -7,6 +7,7 @@
 use std::f64::consts::PI;
 
 use laserkin::kinematics::pose::Pose;
+use laserkin::path::contour::MIN_EDGE_LENGTH;
 use laserkin::path::drawing::{Drawing, DrawingFormat, DrawingOptions};
 use laserkin::path::{
     Contour, ContourKind, CuttingPath, JobContour, JobOptions, JobSpec, Lead, LeadKind, MoveKind, Sampling, Vertex,
@@ -242,12 +243,17 @@ proptest! {
                 let (qx, qy) = ((p[0] - x0 - w / 2.0).abs() - w / 2.0, (p[1] - y0 - h / 2.0).abs() - h / 2.0);
                 qx.max(0.0).hypot(qy.max(0.0)) + qx.max(qy).min(0.0) - kerf / 2.0
             };
+            // The plate's corner arcs (radius kerf/2, chord kerf/√2) shorter than a contour's
+            // shortest edge are single vertices, which move the samples beside them by at most
+            // half that edge (src/path/offset.rs).
+            let merged = !hole && kerf / std::f64::consts::SQRT_2 < MIN_EDGE_LENGTH;
+            let exact = 1e-9 * (1.0 + x0.abs().max(y0.abs()) / 100.0) + if merged { MIN_EDGE_LENGTH / 2.0 } else { 0.0 };
             for p in &ps {
-                prop_assert!(d(*p).abs() < 1e-9 * (1.0 + x0.abs().max(y0.abs()) / 100.0), "{p:?}: {}", d(*p));
+                prop_assert!(d(*p).abs() < exact, "{p:?}: {}", d(*p));
             }
             for pair in ps.windows(2) {
                 let mid = [(pair[0][0] + pair[1][0]) / 2.0, (pair[0][1] + pair[1][1]) / 2.0];
-                prop_assert!(d(mid).abs() <= tol + 1e-9);
+                prop_assert!(d(mid).abs() <= tol + exact);
             }
         }
     }
@@ -256,7 +262,9 @@ proptest! {
     /// sample at r·s − kerf/2 from the transformed centre.
     #[test]
     fn svg_circles_under_similarities_stay_arcs(
-        angle in -3.0..3.0f64, scale in 0.2..5.0f64, tx in -50.0..50.0f64, ty in -50.0..50.0f64, mirror in any::<bool>(),
+        // From 0.3: below about 0.205 the 7 mm circle's arc lead-in (2 mm) no longer fits in
+        // it, a 422 by design.
+        angle in -3.0..3.0f64, scale in 0.3..5.0f64, tx in -50.0..50.0f64, ty in -50.0..50.0f64, mirror in any::<bool>(),
     ) {
         let m = if mirror { "scale(-1 1) " } else { "" };
         let text = format!(

@@ -11,10 +11,14 @@
 //! A circle (a drawing's CIRCLE, a hole given as two half circles) is offset directly: its
 //! offset is the concentric circle of radius r ± d, each vertex moved along its radius; the
 //! library is left the general contours.
+//!
+//! A contour may have no edge shorter than 0.1 µm, and the library's corner arcs can be
+//! shorter (a gently turning corner, a tiny kerf): each becomes one vertex at its midpoint, on
+//! the exact offset, and the edges beside it move by at most 0.05 µm (see `merge_short_edges`).
 
 use cavalier_contours::polyline::{PlineOffsetOptions, PlineSource};
 
-use super::contour::{Contour, POSITION_EPSILON};
+use super::contour::{Contour, Edge, MIN_EDGE_LENGTH, POSITION_EPSILON, Vertex};
 
 /// Why a contour cannot be offset.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -77,7 +81,8 @@ pub fn offset_outward(contour: &Contour, distance: f64, max_vertices: usize) -> 
             if !p.is_closed() {
                 return Err(OffsetError::Invalid { distance: d, reason: "it is not closed".into() });
             }
-            let mut out = Contour::from_pline(p, max_vertices.max(4 * contour.edge_count()))
+            let vertices: Vec<Vertex> = p.iter_vertexes().map(|v| Vertex::new(v.x, v.y, v.bulge)).collect();
+            let mut out = Contour::new(merge_short_edges(&vertices), max_vertices.max(4 * contour.edge_count()))
                 .map_err(|e| OffsetError::Invalid { distance: d, reason: e.to_string() })?;
             if out.is_ccw() != contour.is_ccw() {
                 out = out.reversed();
@@ -92,6 +97,47 @@ pub fn offset_outward(contour: &Contour, distance: f64, max_vertices: usize) -> 
         }
         n => Err(OffsetError::Splits { distance: d, pieces: n }),
     }
+}
+
+/// The library's offset with every edge shorter than [`MIN_EDGE_LENGTH`] (which a contour may
+/// not have) made one vertex at the edge's midpoint, which takes the next edge's bulge.
+///
+/// The library rounds every convex corner with an arc of radius d, the offset distance, whose
+/// chord is 2d·sin(θ/2) for a turn θ: a corner of a finely tessellated curve (0.03° at a kerf of
+/// 0.3 mm) or a right angle at a kerf below 0.14 µm gives a chord below 0.1 µm. Such an
+/// arc's midpoint lies on the exact offset, and the edges on either side move by at most half
+/// the chord (0.05 µm) at their ends. Two short edges in a row are left as they are (the
+/// second then fails the contour's validation): that is a curve tighter than the offset.
+fn merge_short_edges(v: &[Vertex]) -> Vec<Vertex> {
+    let n = v.len();
+    let edge = |i: usize| Edge::new(v[i].point(), v[(i + 1) % n].point(), v[i].bulge);
+    let short = |i: usize| edge(i).chord() < MIN_EDGE_LENGTH;
+    if n < 3 || !(0..n).any(short) {
+        return v.to_vec();
+    }
+    let merged = |i: usize, bulge: f64| {
+        let [x, y] = edge(i).point_at(0.5);
+        Vertex::new(x, y, bulge)
+    };
+    // A short closing edge (last → first) becomes one vertex in the first vertex's place, so
+    // that the contour starts where it did, to within half the chord.
+    let closing = short(n - 1);
+    let taken = if closing { n - 1 } else { n };
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < taken {
+        if closing && i == 0 {
+            out.push(merged(n - 1, v[0].bulge));
+            i += 1;
+        } else if i + 1 < taken && short(i) {
+            out.push(merged(i, v[i + 1].bulge));
+            i += 2;
+        } else {
+            out.push(v[i]);
+            i += 1;
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -175,6 +221,50 @@ mod tests {
         let inner = offset_outward(&k, -1.0, 100).unwrap();
         assert!((inner.area() - 64.0).abs() < 1e-9);
         assert!(offset_outward(&k, -5.0, 100).is_err());
+    }
+
+    #[test]
+    fn corner_arcs_shorter_than_an_edge_become_vertices_on_the_offset() {
+        // A 300 mm arc tessellated every 0.03° and every 0.01°, closed by its chord, offset by
+        // half a 0.3 mm kerf (corner arcs of 79 nm and 26 nm), and a 10 mm square by half a
+        // 0.1 µm kerf (71 nm): each was refused as "not a valid contour".
+        let arc = |degrees: f64| {
+            let n = (30.0 / degrees).round() as usize;
+            let v: Vec<[f64; 3]> = (0..=n)
+                .map(|k| (k as f64 * degrees).to_radians())
+                .map(|t| [300.0 * t.cos(), 300.0 * t.sin(), 0.0])
+                .collect();
+            Contour::new(v.iter().map(|v| Vertex::new(v[0], v[1], v[2])).collect(), 10_000).unwrap()
+        };
+        let square = c(&[[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [10.0, 10.0, 0.0], [0.0, 10.0, 0.0]]);
+        let distance = |k: &Contour, p: [f64; 2]| k.edges().map(|e| e.closest(p).2).fold(f64::INFINITY, f64::min);
+        for (k, d) in [(arc(0.03), 0.15), (arc(0.01), 0.15), (square.clone(), 5e-5), (square.reversed(), 5e-5)] {
+            let out = offset_outward(&k, d, 100_000).unwrap();
+            assert_eq!(out.is_ccw(), k.is_ccw());
+            assert!(out.edges().all(|e| e.chord() >= MIN_EDGE_LENGTH));
+            // Every vertex on the exact offset; every point of an edge within half the
+            // shortest edge of it.
+            for v in out.vertices() {
+                assert!((distance(&k, v.point()) - d).abs() < 1e-9, "{v:?}");
+            }
+            for e in out.edges() {
+                for t in [0.1, 0.5, 0.9] {
+                    let off = distance(&k, e.point_at(t)) - d;
+                    assert!(off.abs() <= MIN_EDGE_LENGTH / 2.0, "{e:?} at {t}: {off}");
+                }
+            }
+            // The start stays where the library's offset starts, to within half a chord.
+            let left = if k.is_ccw() { -d } else { d };
+            let lib = k.parallel_offset_opt(
+                left,
+                &PlineOffsetOptions { pos_equal_eps: POSITION_EPSILON, ..Default::default() },
+            );
+            let first = lib[0].at(0);
+            let start = out.vertices()[0].point();
+            assert!((start[0] - first.x).hypot(start[1] - first.y) <= MIN_EDGE_LENGTH / 2.0);
+        }
+        // The square's corners are cut by 0.29 d: 4 vertices are left, each a corner arc's midpoint.
+        assert_eq!(offset_outward(&square, 5e-5, 100).unwrap().vertices().len(), 4);
     }
 
     #[test]
