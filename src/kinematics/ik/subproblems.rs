@@ -290,6 +290,11 @@ mod tests {
     }
 
     proptest! {
+        // About half of the random pairs of sp2_without_solution_is_the_nearest_pair have an
+        // exact solution and are rejected: the default limit of 1,024 rejects would stop a run
+        // of more than about 800 cases (PROPTEST_CASES) before it found a failure.
+        #![proptest_config(ProptestConfig { max_global_rejects: 1 << 20, ..ProptestConfig::default() })]
+
         #[test]
         fn sp1_rotates_p_onto_q(k in unit(), p in point(), t in angle()) {
             prop_assume!(p.cross(&k).norm() > 1e-3);
