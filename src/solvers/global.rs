@@ -27,18 +27,20 @@
 //!
 //! The closed form's branches are taken unverified and checked by the node evaluation's own
 //! forward kinematics (the nodes are those of the verified `solve_all`). The node phase (per
-//! path point) and each layer of the forward pass are shared out among threads; every point and
-//! target is computed by the same code on any thread, so the result does not depend on their
-//! number.
+//! path point), the node costs (per point) and each layer of the forward pass (per target node)
+//! are shared out among the threads of one `rayon` pool made for the run, which keeps its
+//! threads from layer to layer (starting a thread per layer cost about 50 µs, 15 ms over 300
+//! layers); every point and target is computed by the same code on any thread, so the result
+//! does not depend on their number.
 //!
 //! The chosen profile is then smoothed (a few passes of a [1, 2, 1]/4 filter on the unwrapped
 //! angle within each run of one branch, kept only if every point stays feasible) and each point
 //! polished by Newton steps of the task error to the closed loop's tolerance.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use nalgebra::{DVector, Matrix3};
+use rayon::prelude::*;
 
 use super::closed_loop::ClosedLoopParams;
 use super::differential::{Damping, Evaluation, task_error};
@@ -382,9 +384,8 @@ struct Graph<'a> {
     /// Whether a branch change is allowed into layer i (neither i − 1 nor i is a cut point).
     branch_change: Vec<bool>,
     motion: f64,
-    /// Threads per layer of the forward pass.
-    threads: usize,
-    _path: std::marker::PhantomData<&'a ()>,
+    /// The threads that share each layer of the forward pass out, `None` for the caller's alone.
+    pool: Option<&'a rayon::ThreadPool>,
 }
 
 impl Graph<'_> {
@@ -414,7 +415,7 @@ impl Edges for Graph<'_> {
     }
 
     /// [`Edges::relax`] with the same sources and the same order, each target's search
-    /// inlined, the targets cut into one contiguous share per thread. With a motion weight
+    /// inlined, the targets cut into tasks of [`TARGETS_PER_TASK`] for the pool. With a motion weight
     /// ≥ 0 (every edge cost ≥ 0) a source whose accumulated cost is already no less than the
     /// target's best so far cannot become its best, nor can any source of a block or branch
     /// whose least accumulated cost is: those are skipped before their edge is computed.
@@ -447,21 +448,15 @@ impl Edges for Graph<'_> {
                 }
             }
         };
-        let threads = self.threads.min(node_cost.len() / TARGETS_PER_THREAD).max(1);
-        if threads == 1 {
-            share(0, next, from);
-            return;
+        match self.pool.filter(|_| node_cost.len() > TARGETS_PER_TASK) {
+            None => share(0, next, from),
+            Some(pool) => pool.install(|| {
+                next.par_chunks_mut(TARGETS_PER_TASK)
+                    .zip(from.par_chunks_mut(TARGETS_PER_TASK))
+                    .enumerate()
+                    .for_each(|(k, (nx, fr))| share(k * TARGETS_PER_TASK, nx, fr));
+            }),
         }
-        let chunk = node_cost.len().div_ceil(threads);
-        std::thread::scope(|s| {
-            let share = &share;
-            let mut parts = next.chunks_mut(chunk).zip(from.chunks_mut(chunk));
-            let (next0, from0) = parts.next().expect("a non-empty layer");
-            for (k, (nx, fr)) in parts.enumerate() {
-                s.spawn(move || share((k + 1) * chunk, nx, fr));
-            }
-            share(0, next0, from0);
-        });
     }
 }
 
@@ -685,15 +680,13 @@ fn rotated(target: &Pose, turn: &Matrix3<f64>) -> Pose {
 /// The most threads [`run`] uses.
 pub const MAX_THREADS: usize = 8;
 
-/// Path points a thread of the node phase takes at a time.
+/// Path points a thread of the node phase takes at most at a time.
 const POINTS_PER_TAKE: usize = 4;
 
-/// Target nodes per thread below which a layer of the forward pass stays on one thread (a
-/// thread costs about as much as a few dozen targets).
-const TARGETS_PER_THREAD: usize = 128;
-
-/// One point's layer as a thread of the node phase leaves it: (point, layer, feasible pairs).
-type Taken = (usize, Layer, usize);
+/// Target nodes per task of a layer of the forward pass: a layer of at most this many stays on
+/// the calling thread, a larger one is shared out in tasks of this many (a thread takes the
+/// next task when it is done, so that threads finish together).
+const TARGETS_PER_TASK: usize = 64;
 
 /// The node phase: per path point, every branch at every angle, kept when inside the limits
 /// and clear of the singularities, then indexed for the edge search.
@@ -788,51 +781,34 @@ impl NodePhase<'_> {
         (layer, feasible)
     }
 
-    /// Every point's layer, in order, and the feasible pairs over all points: the points are
-    /// taken [`POINTS_PER_TAKE`] at a time by `threads` threads; each looks at the deadline
-    /// before each point and stops the others through a shared flag.
-    fn layers(&self, threads: usize, deadline: Option<Instant>) -> Result<(Vec<Layer>, usize), Stopped> {
+    /// Every point's layer, in order, and the feasible pairs over all points: on the caller's
+    /// thread, or shared out among the pool's in runs of at most [`POINTS_PER_TAKE`] points;
+    /// the deadline is looked at before each point, and once it has passed the points not
+    /// yet started are not.
+    fn layers(
+        &self,
+        pool: Option<&rayon::ThreadPool>,
+        deadline: Option<Instant>,
+    ) -> Result<(Vec<Layer>, usize), Stopped> {
         let n = self.problem.path.len();
-        let next = AtomicUsize::new(0);
-        let stop = AtomicBool::new(false);
-        let work = || -> Result<Vec<Taken>, Stopped> {
-            let mut state = Evaluation::new(self.problem.robot);
-            let mut reps = Vec::with_capacity(MAX_REPRESENTATIVES);
-            let mut out = Vec::new();
-            loop {
-                let first = next.fetch_add(POINTS_PER_TAKE, Ordering::Relaxed);
-                if first >= n {
-                    return Ok(out);
-                }
-                for i in first..(first + POINTS_PER_TAKE).min(n) {
-                    if stop.load(Ordering::Relaxed) || deadline.is_some_and(|d| Instant::now() >= d) {
-                        stop.store(true, Ordering::Relaxed);
-                        return Err(Stopped::Deadline);
-                    }
-                    let (layer, feasible) = self.layer(i, &mut state, &mut reps);
-                    out.push((i, layer, feasible));
-                }
+        let init = || (Evaluation::new(self.problem.robot), Vec::with_capacity(MAX_REPRESENTATIVES));
+        let point = |(state, reps): &mut (Evaluation, Vec<[f64; 6]>), i: usize| {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return Err(Stopped::Deadline);
             }
+            Ok(self.layer(i, state, reps))
         };
-        let threads = threads.clamp(1, n.div_ceil(POINTS_PER_TAKE).max(1));
-        let parts: Vec<Result<Vec<Taken>, Stopped>> = if threads == 1 {
-            vec![work()]
-        } else {
-            std::thread::scope(|s| {
-                let work = &work;
-                let others: Vec<_> = (1..threads).map(|_| s.spawn(work)).collect();
-                let mut parts = vec![work()];
-                parts.extend(others.into_iter().map(|h| h.join().expect("a node-phase thread panicked")));
-                parts
-            })
+        let all: Vec<(Layer, usize)> = match pool {
+            None => {
+                let mut buffers = init();
+                (0..n).map(|i| point(&mut buffers, i)).collect::<Result<_, _>>()?
+            }
+            Some(pool) => pool.install(|| {
+                (0..n).into_par_iter().with_max_len(POINTS_PER_TAKE).map_init(init, point).collect::<Result<_, _>>()
+            })?,
         };
-        let mut all = Vec::with_capacity(n);
-        for part in parts {
-            all.extend(part?);
-        }
-        all.sort_unstable_by_key(|p| p.0);
-        let feasible = all.iter().map(|p| p.2).sum();
-        Ok((all.into_iter().map(|p| p.1).collect(), feasible))
+        let feasible = all.iter().map(|p| p.1).sum();
+        Ok((all.into_iter().map(|p| p.0).collect(), feasible))
     }
 }
 
@@ -853,8 +829,10 @@ pub fn run(
 }
 
 /// Runs the global method with the node phase (closed form, evaluation, index per path point)
-/// and each layer of the forward pass shared out among `threads` threads (at least one; the
-/// calling thread is one of them). The result is the same for any count: every point and every
+/// and each layer of the forward pass shared out among `threads` threads (at least one; on
+/// one, everything runs on the calling thread, else on a pool of `threads` made for the run
+/// while the caller waits, and reports progress between layers). The result is the same for
+/// any count: every point and every
 /// target node is computed by the same code whichever thread takes it, and the results are put
 /// back in order.
 pub fn run_with_threads(
@@ -883,33 +861,40 @@ pub fn run_with_threads(
         }
     }
 
+    // One pool for the run (no pool on one thread: everything on the caller's).
+    let pool = (threads > 1)
+        .then(|| {
+            rayon::ThreadPoolBuilder::new().num_threads(threads).thread_name(|k| format!("global-{k}")).build().ok()
+        })
+        .flatten();
     // Nodes, the points shared out among the threads.
     let nodes = NodePhase { problem, geometry, thresholds, turns: &turns, step, verified: false };
-    let (layers, feasible) = nodes.layers(threads, control.deadline())?;
+    let (layers, feasible) = nodes.layers(pool.as_ref(), control.deadline())?;
     let total_nodes = n * a * 8;
     let m_ref = layers.iter().flat_map(|l| l.nodes.iter().map(|n| n.manipulability)).fold(0.0, f64::max);
     let w = params.weights;
     let centre: [(f64, f64); 6] = std::array::from_fn(|k| (limits[k].mid(), limits[k].range()));
-    let node_cost: Vec<Vec<f64>> = layers
-        .iter()
-        .map(|l| {
-            l.nodes
-                .iter()
-                .map(|n| {
-                    w.manipulability * (m_ref / n.manipulability - 1.0) + w.joint_limits * limit_cost(&n.q, &centre)
-                })
-                .collect()
-        })
-        .collect();
-    let mut map = CostMap { angles: grid.clone(), cost: Vec::with_capacity(n) };
-    for (l, costs) in layers.iter().zip(&node_cost) {
+    // Per layer its node costs and its row of the map (each angle's cheapest node), shared
+    // out among the pool's threads.
+    let costs_of = |l: &Layer| {
+        let cost: Vec<f64> = l
+            .nodes
+            .iter()
+            .map(|n| w.manipulability * (m_ref / n.manipulability - 1.0) + w.joint_limits * limit_cost(&n.q, &centre))
+            .collect();
         let mut row = vec![None::<f64>; a];
-        for (node, &c) in l.nodes.iter().zip(costs) {
+        for (node, &c) in l.nodes.iter().zip(&cost) {
             let slot = &mut row[node.angle as usize];
             *slot = Some(slot.map_or(c, |x| x.min(c)));
         }
-        map.cost.push(row);
-    }
+        (cost, row)
+    };
+    let per_layer: Vec<(Vec<f64>, Vec<Option<f64>>)> = match &pool {
+        None => layers.iter().map(costs_of).collect(),
+        Some(pool) => pool.install(|| layers.par_iter().map(costs_of).collect()),
+    };
+    let (node_cost, rows): (Vec<Vec<f64>>, Vec<Vec<Option<f64>>>) = per_layer.into_iter().unzip();
+    let map = CostMap { angles: grid.clone(), cost: rows };
 
     let cutting: Vec<bool> = {
         let mut c = vec![false; n];
@@ -922,15 +907,7 @@ pub fn run_with_threads(
     for i in 1..n {
         branch_change[i] = !cutting[i - 1] && !cutting[i];
     }
-    let graph = Graph {
-        layers,
-        step,
-        reach: reach_of(&step),
-        branch_change,
-        motion: w.motion,
-        threads,
-        _path: std::marker::PhantomData,
-    };
+    let graph = Graph { layers, step, reach: reach_of(&step), branch_change, motion: w.motion, pool: pool.as_ref() };
 
     // The forward pass, one progress report per path point.
     // Each report carries the cheapest node reached so far at that point (its joints reach the
@@ -1183,15 +1160,7 @@ mod tests {
             .collect();
         layers.iter_mut().for_each(|l| l.index(&step));
         let branch_change = (0..layers_n).map(|_| rng.gen_bool(0.5)).collect();
-        Graph {
-            layers,
-            step,
-            reach: reach_of(&step),
-            branch_change,
-            motion: 1.3,
-            threads: 1,
-            _path: std::marker::PhantomData,
-        }
+        Graph { layers, step, reach: reach_of(&step), branch_change, motion: 1.3, pool: None }
     }
 
     /// The pruned sources of every node (key run, bounding boxes) are exactly the edges of an
@@ -1300,8 +1269,8 @@ mod tests {
                 step: [JOINT_JUMP; 6],
                 verified,
             };
-            let (fast, fast_feasible) = phase(false).layers(1, None).unwrap();
-            let (slow, slow_feasible) = phase(true).layers(1, None).unwrap();
+            let (fast, fast_feasible) = phase(false).layers(None, None).unwrap();
+            let (slow, slow_feasible) = phase(true).layers(None, None).unwrap();
             assert_eq!(fast_feasible, slow_feasible);
             assert_eq!(fast.len(), slow.len());
             let mut count = 0;
