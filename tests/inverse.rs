@@ -223,6 +223,35 @@ proptest! {
         }
     }
 
+    /// Where the closed form says the wrist branches are mirror images, the two of each
+    /// shoulder and elbow have Jacobians (of the robot model, not the solver's axes) equal but
+    /// for column 5's sign, hence the same manipulability and singularity measures.
+    #[test]
+    fn mirrored_wrist_branches_share_all_but_column_5s_sign((i, q) in preset_and_q()) {
+        let p = &presets::all()[i];
+        let robot = p.robot();
+        let ik = InverseKinematics::new(&robot).unwrap();
+        prop_assert_eq!(ik.mirrored_wrist(), !p.id.starts_with("ur"), "{}", p.id);
+        prop_assume!(ik.mirrored_wrist() && regular(&ik, &q));
+        let sols = ik.solve_all(&robot.forward(&q)).unwrap();
+        let mut pairs = 0;
+        for a in sols.iter().filter(|a| a.configuration.wrist == Wrist::Negative) {
+            let twin = Configuration { wrist: Wrist::Positive, ..a.configuration };
+            let Some(b) = sols.iter().find(|b| b.configuration == twin) else { continue };
+            pairs += 1;
+            let (ja, jb) = (robot.jacobian(&a.q), robot.jacobian(&b.q));
+            let scale = ja.amax();
+            for k in 0..6 {
+                let sign = if k == 4 { -1.0 } else { 1.0 };
+                prop_assert!((ja.column(k) - jb.column(k) * sign).amax() <= 1e-12 * scale, "{}: column {}", p.id, k + 1);
+            }
+            let (ma, mb) = (ik.singularity_at(&a.q).unwrap(), ik.singularity_at(&b.q).unwrap());
+            let same = |x: f64, y: f64| (x - y).abs() <= 1e-12 * x.abs().max(1.0);
+            prop_assert!(same(ma.elbow, mb.elbow) && same(ma.shoulder, mb.shoulder) && same(ma.wrist, mb.wrist), "{}: {:?} {:?}", p.id, ma, mb);
+        }
+        prop_assert!(pairs >= 1, "{}: no wrist pair", p.id);
+    }
+
     /// The three measures are the factors of det J: their product over |det J| is a constant
     /// of the arm (here against the value at a fixed configuration).
     #[test]

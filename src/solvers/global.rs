@@ -26,7 +26,11 @@
 //! pruning is exact.
 //!
 //! The closed form's branches are taken unverified and checked by the node evaluation's own
-//! forward kinematics (the nodes are those of the verified `solve_all`). The node phase (per
+//! forward kinematics (the nodes are those of the verified `solve_all`). On a mirrored
+//! spherical wrist the two wrist branches of a shoulder and elbow have the same J Jᵀ: the second
+//! takes the first's manipulability and clearance and is checked by forward kinematics alone
+//! (0.97 → 0.82 G instructions on the bench task; its manipulability then differs from its own
+//! evaluation's in the last bits, 1e-12 at most, tested). The node phase (per
 //! path point), the node costs (per point) and each layer of the forward pass (per target node)
 //! are shared out among the threads of one `rayon` pool made for the run, which keeps its
 //! threads from layer to layer (starting a thread per layer cost about 50 µs, 15 ms over 300
@@ -706,8 +710,9 @@ impl NodePhase<'_> {
     /// branches are taken unverified where the arm allows ([`InverseKinematics::solve_all_unverified`]):
     /// the evaluation's forward kinematics is the check, a branch beyond the closed form's
     /// acceptance goes to the verified [`InverseKinematics::solve`] (refined or dropped there,
-    /// as by `solve_all`), and one outside the limits, never evaluated, is checked by the
-    /// closed form's own forward kinematics. The nodes are those of `solve_all` (tested).
+    /// as by `solve_all`), and one outside the limits, never evaluated, or a mirrored wrist's
+    /// twin, which shares its pair's evaluation, is checked by the closed form's own forward
+    /// kinematics. The nodes are those of `solve_all` (tested).
     fn layer(&self, i: usize, state: &mut Evaluation, reps: &mut Vec<[f64; 6]>) -> (Layer, usize) {
         let (robot, geometry, path) = (self.problem.robot, self.geometry, self.problem.path);
         let limits = robot.joint_limits();
@@ -718,32 +723,30 @@ impl NodePhase<'_> {
         let mut nodes = Vec::with_capacity(2 * 8 * self.turns.len());
         let mut feasible = 0usize;
         let mut branches = [Branch::default(); 8];
-        // One verified solution: its representatives, evaluated once (whole turns change
-        // neither the pose nor the Jacobian), kept when clear of the singularities.
-        let mut add = |q: &[f64; 6],
-                       configuration: Configuration,
-                       j: usize,
-                       state: &mut Evaluation,
-                       reps: &mut Vec<[f64; 6]>,
-                       evaluated: bool| {
-            if !evaluated {
-                representatives(q, limits, reps);
-                if reps.is_empty() {
-                    return;
-                }
-                state.update(robot, &reps[0], beam, &damping);
-            }
-            if state.manipulability <= 0.0 || !clear_of_singularities(geometry, state, self.thresholds) {
+        let mirrored = geometry.mirrored_wrist();
+        // What an evaluation decides about a configuration: its manipulability and whether it
+        // is clear of the singularities.
+        let judge = |state: &Evaluation| {
+            let m = state.manipulability;
+            (m, m > 0.0 && clear_of_singularities(geometry, state, self.thresholds))
+        };
+        // One verified solution's representatives (whole turns change neither the pose nor the
+        // Jacobian: one evaluation serves them all), kept when clear of the singularities.
+        let mut keep = |reps: &[[f64; 6]], configuration: Configuration, j: usize, (m, clear): (f64, bool)| {
+            if !clear {
                 return;
             }
             feasible += 1;
             let branch = branch_index(configuration);
-            nodes.extend(reps.iter().map(|q| Node {
-                q: *q,
-                angle: j as u16,
-                branch,
-                manipulability: state.manipulability,
-            }));
+            nodes.extend(reps.iter().map(|q| Node { q: *q, angle: j as u16, branch, manipulability: m }));
+        };
+        // A verified solution evaluated at its first representative.
+        let evaluate = |q: &[f64; 6], state: &mut Evaluation, reps: &mut Vec<[f64; 6]>| {
+            representatives(q, limits, reps);
+            (!reps.is_empty()).then(|| {
+                state.update(robot, &reps[0], beam, &damping);
+                judge(state)
+            })
         };
         for (j, turn) in self.turns.iter().enumerate() {
             let pose = rotated(target, turn);
@@ -751,27 +754,45 @@ impl NodePhase<'_> {
             let Some((count, position, orientation)) = unverified else {
                 let Ok(solutions) = geometry.solve_all(&pose) else { continue };
                 for s in solutions.iter().filter(|s| !s.degenerate.any()) {
-                    add(&s.q, s.configuration, j, state, reps, false);
+                    if let Some(judged) = evaluate(&s.q, state, reps) {
+                        keep(reps, s.configuration, j, judged);
+                    }
                 }
                 continue;
             };
+            // The branch before, when it was evaluated as it stands: a mirrored wrist's twin
+            // (same shoulder and elbow, the other wrist; the closed form gives them one after
+            // the other) takes its manipulability and clearance (see
+            // [`InverseKinematics::mirrored_wrist`]) and is checked by forward kinematics alone.
+            let mut before: Option<(Configuration, (f64, bool))> = None;
             for b in branches[..count].iter().filter(|b| !b.degenerate.any()) {
                 representatives(&b.q, limits, reps);
-                let reached = if reps.is_empty() {
-                    geometry.chain().forward_angles(&b.angles)
-                } else {
-                    state.update(robot, &reps[0], beam, &damping);
-                    state.reached
+                let c = b.configuration;
+                let twin = before
+                    .take()
+                    .filter(|(p, _)| mirrored && (p.shoulder, p.elbow) == (c.shoulder, c.elbow) && p.wrist != c.wrist)
+                    .map(|p| p.1);
+                let (reached, judged) = match (reps.is_empty(), twin) {
+                    (true, _) => (geometry.chain().forward_angles(&b.angles), None),
+                    (false, Some(judged)) => (geometry.chain().forward_angles(&b.angles), Some(judged)),
+                    (false, None) => {
+                        state.update(robot, &reps[0], beam, &damping);
+                        (state.reached, Some(judge(state)))
+                    }
                 };
                 let (p, o) = ik::pose_errors(&pose, &reached);
                 if p <= position && o <= orientation {
-                    if !reps.is_empty() {
-                        add(&b.q, b.configuration, j, state, reps, true);
+                    if let Some(judged) = judged {
+                        keep(reps, c, j, judged);
+                        if twin.is_none() {
+                            before = Some((c, judged));
+                        }
                     }
-                } else if let Ok(s) = geometry.solve(&pose, b.configuration)
+                } else if let Ok(s) = geometry.solve(&pose, c)
                     && !s.degenerate.any()
+                    && let Some(judged) = evaluate(&s.q, state, reps)
                 {
-                    add(&s.q, s.configuration, j, state, reps, false);
+                    keep(reps, s.configuration, j, judged);
                 }
             }
         }
@@ -1238,10 +1259,11 @@ mod tests {
         assert!(found > 1000, "{found} targets with a source");
     }
 
-    /// The unverified closed form, checked by the evaluation, keeps exactly the nodes of the
-    /// verified `solve_all`: on the bench task (the nozzle, every branch, 24 angles — a third of
-    /// the bench's, for the debug build's time) and with a
-    /// joint 6 limit that leaves most branches outside (checked by the closed form's own forward
+    /// The unverified closed form, checked by the evaluation, with mirrored wrists' twins
+    /// sharing one evaluation, keeps exactly the nodes of the verified `solve_all` each
+    /// evaluated on its own (the manipulability to 1e-12): on the bench task (the nozzle, every
+    /// branch, 24 angles — a third of the bench's, for the debug build's time) and with a joint
+    /// 6 limit that leaves most branches outside (checked by the closed form's own forward
     /// kinematics there).
     #[test]
     fn unverified_branches_give_the_nodes_of_verified_ik() {
@@ -1251,7 +1273,7 @@ mod tests {
         let mut limits = nozzle.robot.joint_limits().to_vec();
         limits[5] = JointLimit { lower: -0.45, upper: 0.45 };
         let tight = SolveParams { robot: nozzle.robot.clone().with_joint_limits(limits).unwrap(), ..nozzle.clone() };
-        for (params, angles, least) in [(nozzle, 24, 50_000), (tight, 24, 1_000)] {
+        for (params, angles, least, twins_least) in [(nozzle, 24, 50_000, 10_000), (tight, 24, 1_000, 0)] {
             let spec = SolveSpec::new(params, &SizeLimits::default()).unwrap();
             let p = spec.params();
             let path = spec.path().build();
@@ -1273,17 +1295,26 @@ mod tests {
             let (slow, slow_feasible) = phase(true).layers(None, None).unwrap();
             assert_eq!(fast_feasible, slow_feasible);
             assert_eq!(fast.len(), slow.len());
-            let mut count = 0;
+            let (mut count, mut twins) = (0, 0);
             for (a, b) in fast.iter().zip(&slow) {
                 assert_eq!(a.nodes.len(), b.nodes.len());
                 for (x, y) in a.nodes.iter().zip(&b.nodes) {
                     assert_eq!((x.angle, x.branch), (y.angle, y.branch));
                     assert_eq!(x.q.map(f64::to_bits), y.q.map(f64::to_bits));
-                    assert_eq!(x.manipulability.to_bits(), y.manipulability.to_bits());
+                    // A mirrored wrist's twin takes its pair's manipulability: equal to its own
+                    // evaluation's up to rounding; the first of each pair to the bit.
+                    let relative = (x.manipulability - y.manipulability).abs() / y.manipulability;
+                    if x.manipulability != y.manipulability {
+                        twins += 1;
+                    }
+                    assert!(relative <= 1e-12, "{relative:e}");
                 }
                 count += a.nodes.len();
             }
             assert!(count >= least, "{count} nodes");
+            // The nozzle's twins are shared (about 35k of 86k nodes differ in the last bits); with
+            // joint 6 within ±0.45 rad no twin (q6 + π) is inside the limits.
+            assert!(twins >= twins_least, "{twins} shared twins");
         }
     }
 

@@ -307,6 +307,12 @@ impl FamilySolver {
         self.family
     }
 
+    /// Whether the second wrist solution is the first's mirror (θ4 + π, 2φ0 − θ5, θ6 + π): a
+    /// spherical wrist with h_5 ⟂ h_4 and h_5 ⟂ h_6.
+    pub fn wrist_mirrored(&self) -> bool {
+        self.wrist_mirror.is_some()
+    }
+
     /// The wrist point at q = 0 (the wrist centre, or where axes 5 and 6 meet), world.
     pub fn wrist_point(&self) -> Vector3<f64> {
         self.w0

@@ -181,6 +181,16 @@ impl InverseKinematics {
         &self.chain
     }
 
+    /// Whether the closed form's two wrist branches of each shoulder and elbow are mirror
+    /// images about a spherical wrist, (θ4 + π, 2φ0 − θ5, θ6 + π) of each other: the same tool
+    /// pose, and geometric Jacobians that differ only in the sign of column 5 (joint 5's axis
+    /// turned half a turn about joint 4's; every other axis and the wrist centre are the same),
+    /// hence the same J Jᵀ, manipulability and singularity measures. `false` without a closed
+    /// form, for a refined one (the arm is not the ideal one) and for three parallel axes.
+    pub fn mirrored_wrist(&self) -> bool {
+        self.closed_form.as_ref().is_some_and(|c| !c.refine && c.solver.wrist_mirrored())
+    }
+
     /// Why there is no closed form (for messages), `None` when there is one.
     pub fn unsupported(&self) -> Option<UnsupportedGeometry> {
         self.closed_form.is_none().then(|| UnsupportedGeometry { reason: self.classification.describe() })
