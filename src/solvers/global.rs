@@ -29,7 +29,7 @@
 //! forward kinematics (the nodes are those of the verified `solve_all`). On a mirrored
 //! spherical wrist the two wrist branches of a shoulder and elbow have the same J Jᵀ: the second
 //! takes the first's manipulability and clearance and is checked by forward kinematics alone
-//! (0.97 → 0.82 G instructions on the bench task; its manipulability then differs from its own
+//! (a seventh of the bench task's instructions saved; its manipulability then differs from its own
 //! evaluation's in the last bits, 1e-12 at most, tested). The node phase (per
 //! path point), the node costs (per point) and each layer of the forward pass (per target node)
 //! are shared out among the threads of one `rayon` pool made for the run, which keeps its
