@@ -262,7 +262,7 @@ proptest! {
     /// sample at r·s − kerf/2 from the transformed centre.
     #[test]
     fn svg_circles_under_similarities_stay_arcs(
-        // From 0.3: below about 0.205 the 7 mm circle's arc lead-in (2 mm) no longer fits in
+        // From 0.3: below about 0.2005 the 7 mm circle's arc lead-in (2 mm) no longer fits in
         // it, a 422 by design.
         angle in -3.0..3.0f64, scale in 0.3..5.0f64, tx in -50.0..50.0f64, ty in -50.0..50.0f64, mirror in any::<bool>(),
     ) {
