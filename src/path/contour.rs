@@ -490,10 +490,53 @@ impl Contour {
         p
     }
 
-    /// A contour from a closed polyline the offset produced, validated like any other.
+    /// A contour from a closed polyline the offset produced, its corner arcs shorter than an
+    /// edge may be made single vertices ([`merge_short_edges`]), then validated like any other.
     pub fn from_pline(p: &Polyline<f64>, max_vertices: usize) -> Result<Contour, ContourError> {
-        Contour::new(p.iter_vertexes().map(|v| Vertex::new(v.x, v.y, v.bulge)).collect(), max_vertices)
+        let vertices: Vec<Vertex> = p.iter_vertexes().map(|v| Vertex::new(v.x, v.y, v.bulge)).collect();
+        Contour::new(merge_short_edges(&vertices), max_vertices)
     }
+}
+
+/// An offset's vertices with every edge shorter than [`MIN_EDGE_LENGTH`] (which a contour may
+/// not have) made one vertex at the edge's midpoint, which takes the next edge's bulge.
+///
+/// The offset library rounds every convex corner with an arc of radius d, the offset distance,
+/// whose chord is 2d·sin(θ/2) for a turn θ: a corner of a finely tessellated curve (0.03° at a
+/// kerf of 0.3 mm) or a right angle at a kerf below 0.14 µm gives a chord below 0.1 µm. Such an
+/// arc's midpoint lies on the exact offset, and the edges on either side move by at most half
+/// the chord (0.05 µm) at their ends. Two short edges in a row are left as they are (the
+/// second then fails the contour's validation): that is a curve tighter than the offset.
+fn merge_short_edges(v: &[Vertex]) -> Vec<Vertex> {
+    let n = v.len();
+    let edge = |i: usize| Edge::new(v[i].point(), v[(i + 1) % n].point(), v[i].bulge);
+    let short = |i: usize| edge(i).chord() < MIN_EDGE_LENGTH;
+    if n < 3 || !(0..n).any(short) {
+        return v.to_vec();
+    }
+    let merged = |i: usize, bulge: f64| {
+        let [x, y] = edge(i).point_at(0.5);
+        Vertex::new(x, y, bulge)
+    };
+    // A short closing edge (last → first) becomes one vertex in the first vertex's place, so
+    // that the contour starts where it did, to within half the chord.
+    let closing = short(n - 1);
+    let taken = if closing { n - 1 } else { n };
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < taken {
+        if closing && i == 0 {
+            out.push(merged(n - 1, v[0].bulge));
+            i += 1;
+        } else if i + 1 < taken && short(i) {
+            out.push(merged(i, v[i + 1].bulge));
+            i += 2;
+        } else {
+            out.push(v[i]);
+            i += 1;
+        }
+    }
+    out
 }
 
 /// A contour is a closed `cavalier_contours` polyline as it stands, so the library's queries

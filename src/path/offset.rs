@@ -14,11 +14,11 @@
 //!
 //! A contour may have no edge shorter than 0.1 µm, and the library's corner arcs can be
 //! shorter (a gently turning corner, a tiny kerf): each becomes one vertex at its midpoint, on
-//! the exact offset, and the edges beside it move by at most 0.05 µm (see `merge_short_edges`).
+//! the exact offset, and the edges beside it move by at most 0.05 µm (see `Contour::from_pline`).
 
 use cavalier_contours::polyline::{PlineOffsetOptions, PlineSource};
 
-use super::contour::{Contour, Edge, MIN_EDGE_LENGTH, POSITION_EPSILON, Vertex};
+use super::contour::{Contour, POSITION_EPSILON};
 
 /// Why a contour cannot be offset.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -81,8 +81,7 @@ pub fn offset_outward(contour: &Contour, distance: f64, max_vertices: usize) -> 
             if !p.is_closed() {
                 return Err(OffsetError::Invalid { distance: d, reason: "it is not closed".into() });
             }
-            let vertices: Vec<Vertex> = p.iter_vertexes().map(|v| Vertex::new(v.x, v.y, v.bulge)).collect();
-            let mut out = Contour::new(merge_short_edges(&vertices), max_vertices.max(4 * contour.edge_count()))
+            let mut out = Contour::from_pline(p, max_vertices.max(4 * contour.edge_count()))
                 .map_err(|e| OffsetError::Invalid { distance: d, reason: e.to_string() })?;
             if out.is_ccw() != contour.is_ccw() {
                 out = out.reversed();
@@ -99,53 +98,12 @@ pub fn offset_outward(contour: &Contour, distance: f64, max_vertices: usize) -> 
     }
 }
 
-/// The library's offset with every edge shorter than [`MIN_EDGE_LENGTH`] (which a contour may
-/// not have) made one vertex at the edge's midpoint, which takes the next edge's bulge.
-///
-/// The library rounds every convex corner with an arc of radius d, the offset distance, whose
-/// chord is 2d·sin(θ/2) for a turn θ: a corner of a finely tessellated curve (0.03° at a kerf of
-/// 0.3 mm) or a right angle at a kerf below 0.14 µm gives a chord below 0.1 µm. Such an
-/// arc's midpoint lies on the exact offset, and the edges on either side move by at most half
-/// the chord (0.05 µm) at their ends. Two short edges in a row are left as they are (the
-/// second then fails the contour's validation): that is a curve tighter than the offset.
-fn merge_short_edges(v: &[Vertex]) -> Vec<Vertex> {
-    let n = v.len();
-    let edge = |i: usize| Edge::new(v[i].point(), v[(i + 1) % n].point(), v[i].bulge);
-    let short = |i: usize| edge(i).chord() < MIN_EDGE_LENGTH;
-    if n < 3 || !(0..n).any(short) {
-        return v.to_vec();
-    }
-    let merged = |i: usize, bulge: f64| {
-        let [x, y] = edge(i).point_at(0.5);
-        Vertex::new(x, y, bulge)
-    };
-    // A short closing edge (last → first) becomes one vertex in the first vertex's place, so
-    // that the contour starts where it did, to within half the chord.
-    let closing = short(n - 1);
-    let taken = if closing { n - 1 } else { n };
-    let mut out = Vec::with_capacity(n);
-    let mut i = 0;
-    while i < taken {
-        if closing && i == 0 {
-            out.push(merged(n - 1, v[0].bulge));
-            i += 1;
-        } else if i + 1 < taken && short(i) {
-            out.push(merged(i, v[i + 1].bulge));
-            i += 2;
-        } else {
-            out.push(v[i]);
-            i += 1;
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use std::f64::consts::PI;
 
     use super::*;
-    use crate::path::contour::Vertex;
+    use crate::path::contour::{MIN_EDGE_LENGTH, Vertex};
 
     fn c(v: &[[f64; 3]]) -> Contour {
         Contour::new(v.iter().map(|v| Vertex::new(v[0], v[1], v[2])).collect(), 1000).unwrap()
