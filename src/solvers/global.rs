@@ -1353,38 +1353,29 @@ mod tests {
         }
     }
 
-    /// [`representatives`] by the division for every joint: ⌈(lower − q)/2π⌉ and
-    /// ⌊(upper − q)/2π⌋, the rows built on a zeroed table.
+    /// [`representatives`] from their definition: per joint the turns k from ⌈(lower − q)/2π⌉
+    /// to ⌊(upper − q)/2π⌋ (the division form), then the i-th representative for i below
+    /// [`MAX_REPRESENTATIVES`] read as a mixed-radix number, joint 1 its fastest digit.
     fn representatives_by_division(q: &[f64; 6], limits: &[JointLimit]) -> Vec<[f64; 6]> {
         let tau = std::f64::consts::TAU;
-        let mut turns = [(0i64, 0i64); 6];
-        for k in 0..6 {
-            let l = &limits[k];
-            let lo = ceil_to_i64((l.lower - q[k]) / tau);
-            let hi = floor_to_i64((l.upper - q[k]) / tau);
-            if lo > hi {
-                return Vec::new();
-            }
-            turns[k] = (lo, hi);
+        let turns: Vec<(i64, i64)> = (0..6)
+            .map(|k| (ceil_to_i64((limits[k].lower - q[k]) / tau), floor_to_i64((limits[k].upper - q[k]) / tau)))
+            .collect();
+        if turns.iter().any(|(lo, hi)| lo > hi) {
+            return Vec::new();
         }
-        let mut rows = [[0.0; 6]; MAX_REPRESENTATIVES];
-        let mut len = 1;
-        for (k, &(lo, hi)) in turns.iter().enumerate() {
-            let n = len;
-            let first = q[k] + lo as f64 * tau;
-            rows[..n].iter_mut().for_each(|row| row[k] = first);
-            let mut turn = lo;
-            while turn < hi && len < MAX_REPRESENTATIVES {
-                turn += 1;
-                let v = q[k] + turn as f64 * tau;
-                for r in 0..n.min(MAX_REPRESENTATIVES - len) {
-                    rows[len] = rows[r];
-                    rows[len][k] = v;
-                    len += 1;
-                }
-            }
-        }
-        rows[..len].to_vec()
+        let count = turns.iter().fold(1u128, |n, (lo, hi)| n.saturating_mul((hi - lo + 1) as u128));
+        (0..count.min(MAX_REPRESENTATIVES as u128))
+            .map(|mut i| {
+                std::array::from_fn(|k| {
+                    let (lo, hi) = turns[k];
+                    let radix = (hi - lo + 1) as u128;
+                    let digit = (i % radix) as i64;
+                    i /= radix;
+                    q[k] + (lo + digit) as f64 * tau
+                })
+            })
+            .collect()
     }
 
     /// A joint value for the representative tests: mostly inside a turn, often at or next to a
