@@ -588,12 +588,31 @@ fn first_self_intersection(pline: &Contour) -> Option<ContourError> {
         pos_equal_eps: POSITION_EPSILON,
         ..Default::default()
     };
+    let n = pline.vertices.len();
+    // Whether edges i and j (edge i runs from vertex i) share a vertex.
+    let adjacent = |i: usize, j: usize| (i + 1) % n == j || (j + 1) % n == i;
     let mut found = None;
     pline.visit_self_intersects_opt(
         &mut |i: PlineIntersect<f64>| {
             let (first, second, p) = match i {
                 PlineIntersect::Basic(b) => (b.start_index1, b.start_index2, b.point),
-                PlineIntersect::Overlapping(o) => (o.start_index1, o.start_index2, o.point1),
+                PlineIntersect::Overlapping(o) => {
+                    // Two adjacent edges nearly in line (0.02° between the 0.1 mm edges of a
+                    // tessellated arc) are overlapping lines to the library, which then reports
+                    // the second edge as the overlap although it runs on beyond the vertex they
+                    // share: an overlap both edges do not reach (within the position tolerance)
+                    // is no contact. An edge folding back along the one before stays one.
+                    let (a, b) = (o.start_index1, o.start_index2);
+                    if adjacent(a, b) {
+                        let on_both = |p: cavalier_contours::core::math::Vector2<f64>| {
+                            [a, b].iter().all(|&e| pline.edge(e).closest([p.x, p.y]).2 <= POSITION_EPSILON)
+                        };
+                        if !(on_both(o.point1) && on_both(o.point2)) {
+                            return Control::Continue;
+                        }
+                    }
+                    (o.start_index1, o.start_index2, o.point1)
+                }
             };
             found = Some(ContourError::Edges { first: first.min(second), second: first.max(second), at: [p.x, p.y] });
             Control::Break(())
@@ -819,6 +838,26 @@ mod tests {
         // An arc tangent to the opposite edge touches it.
         let e = c(&[[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [10.0, 5.0, -1.0], [0.0, 5.0, 0.0]]);
         assert!(matches!(e, Err(ContourError::Edges { .. })), "{e:?}");
+    }
+
+    #[test]
+    fn a_gently_turning_polyline_does_not_meet_itself() {
+        // A 300 mm arc over a 40 mm chord in 0.02° steps (0.1 mm edges), closed by three
+        // straight edges: its adjacent edges are nearly in line, and the library took the one
+        // vertex two of them share for an overlap.
+        let t0 = (20.0f64 / 300.0).asin();
+        let n = (2.0 * t0.to_degrees() / 0.02).round() as usize;
+        let mut v: Vec<[f64; 3]> = (0..=n)
+            .map(|k| -t0 + 2.0 * t0 * k as f64 / n as f64)
+            .map(|t| [-139.33 + 300.0 * t.cos(), 300.0 * t.sin(), 0.0])
+            .collect();
+        v.extend([[100.0, 20.0, 0.0], [100.0, -20.0, 0.0]]);
+        c(&v).unwrap();
+        // Folding back along the shared vertex's edge is still an overlap.
+        let mut spike = v.clone();
+        spike.insert(1, [v[0][0] + 0.5 * (v[1][0] - v[0][0]), v[0][1] + 0.5 * (v[1][1] - v[0][1]), 0.0]);
+        spike.swap(1, 2);
+        assert!(matches!(c(&spike), Err(ContourError::Edges { .. })));
     }
 
     #[test]
